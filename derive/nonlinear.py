@@ -144,32 +144,136 @@ def force_terms(variant_name):
     return tuple((f, d) for f, d, _ in table), tuple(quadratic), tuple(cubic)
 
 
-def inertia_nonlinear_parts(first_moments_zero=True, rotating=False):
-    """Cubic and quartic parts of the kinetic energy density and of the
-    centrifugal potential (same position/velocity construction as
-    ``derive.energy``, trig expanded).  With zero first moments and no
-    rotation both vanish identically (returned as ``(T3, T4, Vc3, Vc4)``)."""
+# ---------------------------------------------------------------------------
+# Inertia and centrifugal nonlinearity (thesis 2-49..2-66 carried to eps^4;
+# the Omega terms of 4-16..4-48)
+# ---------------------------------------------------------------------------
+
+# Signatures of the inertia force terms: (number of displacement factors,
+# velocity factors, acceleration factors).  Order 2 forces come from T3,
+# order 3 from T4 (plus the centrifugal potential's parts).
+INERTIA_SIGNATURES = ((2, 0, 0), (3, 0, 0), (1, 1, 0), (2, 1, 0), (0, 2, 0), (1, 2, 0),
+                      (1, 0, 1), (2, 0, 1))
+R0Z = sp.Symbol("R0z", real=True)     # R_0 + z, the hub offset plus span position
+
+
+def _series_trig_inertia(expr):
+    """``sin``, ``cos`` of the twist by their Taylor polynomials to phi^4.
+
+    Unlike the strains, the section positions multiply ``sin(phi)`` and
+    ``1 - cos(phi)`` at order zero (``U = u0 - Y sin(phi) - X (1 - cos(phi))``),
+    so the phi^4 term of ``cos`` reaches the eps^4 energy: with ``cos`` cut at
+    phi^2 the propeller-moment energy ``1/2 Omega^2 (I_xx cos^2 + I_yy sin^2)``
+    would get the quartic coefficient of ``cos^2`` as 1/4 instead of 1/3."""
+    ph = energy.field_symbols()[0]["phi"][0]
+    return expr.subs({sp.sin(ph): ph - ph**3 / 6, sp.cos(ph): 1 - ph**2 / 2 + ph**4 / 24})
+
+
+def section_displacements():
+    """``(U, V, W)`` of a section point (2-1) and its position symbols."""
     Xc, Yc, Xw, Yw, om = energy._section_positions()
-    values, rates = energy.field_symbols()
-    q = values
+    q, _ = energy.field_symbols()
     ph = q["phi"][0]
     U = q["u0"][0] - Yc * sp.sin(ph) - Xc * (1 - sp.cos(ph))
     V = q["v0"][0] + Xc * sp.sin(ph) - Yc * (1 - sp.cos(ph))
     W = q["w0"][0] + Xw * q["theta_y"][0] + Yw * q["theta_x"][0] - om * q["phi"][1]
-    R0z = sp.Symbol("R0z", real=True)
-    Om = energy.Omega if rotating else 0
-    vel = (energy.rate(U) + Om * (R0z + W), energy.rate(V), energy.rate(W) - Om * (Xc + U))
-    T = _series_trig(sum(c**2 for c in vel) / 2)
-    Uz = sp.diff(U, q["phi"][0]) * q["phi"][1] + q["u0"][1]
-    Vz = sp.diff(V, q["phi"][0]) * q["phi"][1] + q["v0"][1]
-    Vc = _series_trig(energy.cf * (Uz**2 + Vz**2) / 2)
+    return (U, V, W), (Xc, Yc)
+
+
+@functools.lru_cache(maxsize=None)
+def graded_inertia_lagrangian():
+    """``{3: L3, 4: L4}``: the eps^3 and eps^4 parts of ``T - V_c`` per unit
+    span, integrated over the section (general first moments, rotation
+    ``Omega`` about the rotating y axis).
+
+    ``T = 1/2 int rho |v|^2 dA``, ``v = dR/dt + Omega y x R``,
+    ``R = (X + U, Y + V, R_0 + z + W)`` (2-49..2-62, as ``derive.energy``);
+    ``V_c = 1/2 cf int rho (U_z^2 + V_z^2) dA`` (2-63..2-66).  The hub term
+    ``R0z`` is kept here: it multiplies total time derivatives only and must
+    drop out of the forces (checked in :func:`inertia_forces`)."""
+    (U, V, W), (Xc, Yc) = section_displacements()
+    Om = energy.Omega
+    vel = (energy.rate(U) + Om * (R0Z + W), energy.rate(V), energy.rate(W) - Om * (Xc + U))
+    T = _series_trig_inertia(sum(c**2 for c in vel) / 2)
+    q, _ = energy.field_symbols()
+    Uz = sum(sp.diff(U, q[f][k]) * q[f][k + 1] for f in ("u0", "phi") for k in range(1))
+    Vz = sum(sp.diff(V, q[f][k]) * q[f][k + 1] for f in ("v0", "phi") for k in range(1))
+    Vc = _series_trig_inertia(energy.cf * (Uz**2 + Vz**2) / 2)
     variables = energy.all_field_symbols()
-    out = []
-    for expr in (T, Vc):
-        g = _graded(sp.expand(expr), variables, 6)
-        for n in (3, 4):
-            e = energy._integrate_over_section(g[n]) if g[n] != 0 else sp.Integer(0)
-            if first_moments_zero:
-                e = e.subs({energy.INERTIA["first_x"]: 0, energy.INERTIA["first_y"]: 0})
-            out.append(sp.expand(e))
-    return tuple(out)
+    graded = _graded(sp.expand(T - Vc), variables, 6)
+    return {n: sp.expand(energy._integrate_over_section(graded[n])) for n in (3, 4)}
+
+
+def acceleration_symbol(rate_symbol):
+    """``f_tk -> f_ttk``: the second time derivative of a field symbol."""
+    return sp.Symbol(str(rate_symbol).replace("_t", "_tt", 1), real=True)
+
+
+@functools.lru_cache(maxsize=None)
+def inertia_forces(variant_name):
+    """``{2: F2, 3: F3}``, ``F_n[a]``: the nonlinear inertia force conjugate
+    to field symbol ``a`` of the variant, Lagrange's
+    ``d/dt dL/d(x_a') - dL/dx_a`` of ``L_{n+1}`` (Hamilton's principle 2-36
+    integrated by parts in time only; moved to the left-hand side like the
+    internal elastic force ``dV/dx_a``).  Keys of ``F_n`` are
+    ``(field index, derivative)``; the rigid-shear reduction is applied to
+    ``L`` first, so the forces are conjugate to the variant's own unknowns."""
+    variant = variant_by_name(variant_name)
+    red = weak_form._reduction(variant)
+    values, rates = energy.field_symbols()
+    table = [(i, k, values[f][k], rates[f][k], acceleration_symbol(rates[f][k]))
+             for i, f in enumerate(variant.fields) for k in range(energy.MAX_DERIVATIVE + 1)]
+
+    def dt(expr):
+        return sum(sp.diff(expr, x) * xd + sp.diff(expr, xd) * xdd for _, _, x, xd, xdd in table)
+    out = {}
+    for n, lag in graded_inertia_lagrangian().items():
+        L = sp.expand(lag.subs(red))
+        forces = {}
+        for i, k, x, xd, _ in table:
+            F = sp.expand(dt(sp.diff(L, xd)) - sp.diff(L, x))
+            if R0Z in F.free_symbols:
+                raise AssertionError(f"hub term left in the inertia force of {x}: {F}")
+            if F != 0:
+                forces[(i, k)] = F
+        out[n - 1] = forces
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def inertia_force_terms(variant_name):
+    """Inertia force term tables of a variant.
+
+    Returns ``(symbols, terms)``: ``symbols`` lists the ``(field, derivative)``
+    of the field symbols that occur (as displacement, velocity or
+    acceleration); ``terms[signature]`` lists ``(a, disp, vel, acc, coeff)``:
+    the force on symbol ``a`` contains ``coeff * prod x[disp] * prod
+    x'[vel] * prod x''[acc]`` (index tuples sorted)."""
+    variant = variant_by_name(variant_name)
+    values, rates = energy.field_symbols()
+    full = [(i, k) for i in range(len(variant.fields)) for k in range(energy.MAX_DERIVATIVE + 1)]
+    syms = {key: (values[variant.fields[key[0]]][key[1]], rates[variant.fields[key[0]]][key[1]])
+            for key in full}
+    syms = {key: (x, xd, acceleration_symbol(xd)) for key, (x, xd) in syms.items()}
+    forces = inertia_forces(variant_name)
+    used = set()
+    for F in forces.values():
+        for key, expr in F.items():
+            used.add(key)
+            used |= {k for k, trio in syms.items() if set(trio) & expr.free_symbols}
+    table = [key for key in full if key in used]
+    flat = [s for key in table for s in syms[key]]
+    terms = {sig: [] for sig in INERTIA_SIGNATURES}
+    for order, F in forces.items():
+        for key, expr in F.items():
+            a = table.index(key)
+            poly = sp.Poly(expr, *flat)
+            for exps, coeff in poly.terms():
+                groups = ([], [], [])
+                for j, e in enumerate(exps):
+                    groups[j % 3].extend([j // 3] * e)
+                sig = tuple(len(g) for g in groups)
+                if sum(sig) != order or sig not in terms:
+                    raise AssertionError(f"unexpected inertia term {sig} of order {order}")
+                terms[sig].append((a, tuple(groups[0]), tuple(groups[1]), tuple(groups[2]), sp.expand(coeff)))
+    return tuple(table), {sig: tuple(sorted(v, key=lambda t: t[:4])) for sig, v in terms.items()}

@@ -929,3 +929,371 @@ def coefficients_ft_rigid(a):
     kc[28] = one * (c6)  # d(V4)/d phi_2: 0 2 2
     kc[29] = one * (a57)  # d(V4)/d phi_2: 0 2 3
     return kq, kc
+
+
+# ---------------------------------------------------------------------------
+# Inertia and centrifugal nonlinearity (``derive.nonlinear.inertia_forces``):
+# Lagrange's d/dt dL/dx' - dL/dx of the eps^3, eps^4 parts of T - V_c.
+# Terms by signature ``d<n>v<n>a<n>`` (displacement, velocity, acceleration
+# factors); rows ``(a, disp..., vel..., acc...)`` index INERTIA_SYMBOLS.
+# ---------------------------------------------------------------------------
+INERTIA_SIGNATURES = {
+    "d2": (2, 0, 0),
+    "d3": (3, 0, 0),
+    "d1v1": (1, 1, 0),
+    "d2v1": (2, 1, 0),
+    "v2": (0, 2, 0),
+    "d1v2": (1, 2, 0),
+    "d1a1": (1, 0, 1),
+    "d2a1": (2, 0, 1),
+}
+INERTIA_SYMBOLS = {
+    "all_shear": ((0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (3, 0), (4, 0), (5, 0), (5, 1), ),
+    "all_rigid": ((0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (3, 0), (3, 1), ),
+    "ft_shear": ((0, 0), (0, 1), (1, 0), (2, 0), (2, 1), ),
+    "ft_rigid": ((0, 0), (0, 1), (1, 0), (1, 1), ),
+}
+INERTIA_TERMS = {
+    "all_shear": {
+        "d2": np.array([(0, 7, 7), (1, 7, 8), (3, 7, 8), (7, 0, 7), (7, 1, 8), (7, 3, 8), (7, 7, 7), (8, 1, 7), (8, 3, 7), ], dtype=np.int64).reshape(-1, 3),
+        "d3": np.array([(0, 7, 7, 7), (1, 7, 7, 8), (3, 7, 7, 8), (7, 0, 7, 7), (7, 1, 7, 8), (7, 3, 7, 8), (7, 7, 7, 7), (8, 1, 7, 7), (8, 3, 7, 7), ], dtype=np.int64).reshape(-1, 4),
+        "d1v1": np.array([(4, 7, 7), (5, 7, 7), (6, 7, 7), (7, 7, 4), (7, 7, 5), (7, 7, 6), (7, 7, 8), (8, 7, 7), ], dtype=np.int64).reshape(-1, 3),
+        "d2v1": np.array([(4, 7, 7, 7), (5, 7, 7, 7), (6, 7, 7, 7), (7, 7, 7, 4), (7, 7, 7, 5), (7, 7, 7, 6), (7, 7, 7, 8), (8, 7, 7, 7), ], dtype=np.int64).reshape(-1, 4),
+        "v2": np.array([(0, 7, 7), (2, 7, 7), ], dtype=np.int64).reshape(-1, 3),
+        "d1v2": np.array([(0, 7, 7, 7), (2, 7, 7, 7), ], dtype=np.int64).reshape(-1, 4),
+        "d1a1": np.array([(0, 7, 7), (2, 7, 7), (7, 7, 0), (7, 7, 2), ], dtype=np.int64).reshape(-1, 3),
+        "d2a1": np.array([(0, 7, 7, 7), (2, 7, 7, 7), (7, 7, 7, 0), (7, 7, 7, 2), ], dtype=np.int64).reshape(-1, 4),
+    },
+    "all_rigid": {
+        "d2": np.array([(0, 5, 5), (1, 5, 6), (3, 5, 6), (5, 0, 5), (5, 1, 6), (5, 3, 6), (5, 5, 5), (6, 1, 5), (6, 3, 5), ], dtype=np.int64).reshape(-1, 3),
+        "d3": np.array([(0, 5, 5, 5), (1, 5, 5, 6), (3, 5, 5, 6), (5, 0, 5, 5), (5, 1, 5, 6), (5, 3, 5, 6), (5, 5, 5, 5), (6, 1, 5, 5), (6, 3, 5, 5), ], dtype=np.int64).reshape(-1, 4),
+        "d1v1": np.array([(1, 5, 5), (3, 5, 5), (4, 5, 5), (5, 5, 1), (5, 5, 3), (5, 5, 4), (5, 5, 6), (6, 5, 5), ], dtype=np.int64).reshape(-1, 3),
+        "d2v1": np.array([(1, 5, 5, 5), (3, 5, 5, 5), (4, 5, 5, 5), (5, 5, 5, 1), (5, 5, 5, 3), (5, 5, 5, 4), (5, 5, 5, 6), (6, 5, 5, 5), ], dtype=np.int64).reshape(-1, 4),
+        "v2": np.array([(0, 5, 5), (2, 5, 5), ], dtype=np.int64).reshape(-1, 3),
+        "d1v2": np.array([(0, 5, 5, 5), (2, 5, 5, 5), ], dtype=np.int64).reshape(-1, 4),
+        "d1a1": np.array([(0, 5, 5), (2, 5, 5), (5, 5, 0), (5, 5, 2), ], dtype=np.int64).reshape(-1, 3),
+        "d2a1": np.array([(0, 5, 5, 5), (2, 5, 5, 5), (5, 5, 5, 0), (5, 5, 5, 2), ], dtype=np.int64).reshape(-1, 4),
+    },
+    "ft_shear": {
+        "d2": np.array([(1, 3, 4), (3, 1, 4), (3, 3, 3), (4, 1, 3), ], dtype=np.int64).reshape(-1, 3),
+        "d3": np.array([(1, 3, 3, 4), (3, 1, 3, 4), (3, 3, 3, 3), (4, 1, 3, 3), ], dtype=np.int64).reshape(-1, 4),
+        "d1v1": np.array([(2, 3, 3), (3, 3, 2), (3, 3, 4), (4, 3, 3), ], dtype=np.int64).reshape(-1, 3),
+        "d2v1": np.array([(2, 3, 3, 3), (3, 3, 3, 2), (3, 3, 3, 4), (4, 3, 3, 3), ], dtype=np.int64).reshape(-1, 4),
+        "v2": np.array([(0, 3, 3), ], dtype=np.int64).reshape(-1, 3),
+        "d1v2": np.array([(0, 3, 3, 3), ], dtype=np.int64).reshape(-1, 4),
+        "d1a1": np.array([(0, 3, 3), (3, 3, 0), ], dtype=np.int64).reshape(-1, 3),
+        "d2a1": np.array([(0, 3, 3, 3), (3, 3, 3, 0), ], dtype=np.int64).reshape(-1, 4),
+    },
+    "ft_rigid": {
+        "d2": np.array([(1, 2, 3), (2, 1, 3), (2, 2, 2), (3, 1, 2), ], dtype=np.int64).reshape(-1, 3),
+        "d3": np.array([(1, 2, 2, 3), (2, 1, 2, 3), (2, 2, 2, 2), (3, 1, 2, 2), ], dtype=np.int64).reshape(-1, 4),
+        "d1v1": np.array([(1, 2, 2), (2, 2, 1), (2, 2, 3), (3, 2, 2), ], dtype=np.int64).reshape(-1, 3),
+        "d2v1": np.array([(1, 2, 2, 2), (2, 2, 2, 1), (2, 2, 2, 3), (3, 2, 2, 2), ], dtype=np.int64).reshape(-1, 4),
+        "v2": np.array([(0, 2, 2), ], dtype=np.int64).reshape(-1, 3),
+        "d1v2": np.array([(0, 2, 2, 2), ], dtype=np.int64).reshape(-1, 4),
+        "d1a1": np.array([(0, 2, 2), (2, 2, 0), ], dtype=np.int64).reshape(-1, 3),
+        "d2a1": np.array([(0, 2, 2, 2), (2, 2, 2, 0), ], dtype=np.int64).reshape(-1, 4),
+    },
+}
+
+
+def inertia_coefficients_all_shear(inertia, Omega, cf):
+    """Symbols u0_0, u0_1, v0_0, v0_1, w0_0, theta_x_0, theta_y_0, phi_0, phi_1; ``inertia[p, 13]``, rotor
+    speed ``Omega``, centrifugal stress ``cf[p]``.  Returns ``{signature: k[row, p]}``."""
+    one = np.ones(inertia.shape[0])
+    first_x = inertia[:, 1]
+    first_y = inertia[:, 2]
+    plane_xx = inertia[:, 3]
+    plane_xy = inertia[:, 5]
+    plane_yy = inertia[:, 4]
+    rot_xx = inertia[:, 6]
+    rot_xy = inertia[:, 8]
+    rot_yy = inertia[:, 7]
+    warp_x = inertia[:, 10]
+    warp_y = inertia[:, 11]
+    c0 = Omega*Omega
+    c1 = c0*first_x
+    c2 = cf*first_x
+    c3 = -c2
+    c4 = cf*first_y
+    c5 = -c4
+    c6 = (0.5)*c4
+    c7 = -0.5*c2
+    c8 = (0.5)*first_y
+    c9 = 2.0*Omega
+    c10 = c9*first_x
+    c11 = Omega*rot_xy
+    c12 = 2.0*c11
+    c13 = c9*rot_xx
+    c14 = c9*warp_x
+    c15 = Omega*first_y
+    c16 = Omega*rot_yy
+    c17 = Omega*warp_y
+    c18 = -first_x
+    c19 = -first_y
+    c20 = -0.5*first_x
+    out = {}
+    out["d2"] = np.empty((9, inertia.shape[0]))
+    out["d2"][0] = one * ((0.5)*c1)  # on u0_0: 7 7
+    out["d2"][1] = one * (c3)  # on u0_1: 7 8
+    out["d2"][2] = one * (c5)  # on v0_1: 7 8
+    out["d2"][3] = one * (c1)  # on phi_0: 0 7
+    out["d2"][4] = one * (c3)  # on phi_0: 1 8
+    out["d2"][5] = one * (c5)  # on phi_0: 3 8
+    out["d2"][6] = one * (-2.0*c0*plane_xy)  # on phi_0: 7 7
+    out["d2"][7] = one * (c3)  # on phi_1: 1 7
+    out["d2"][8] = one * (c5)  # on phi_1: 3 7
+    out["d3"] = np.empty((9, inertia.shape[0]))
+    out["d3"][0] = one * (-0.16666666666666666*c0*first_y)  # on u0_0: 7 7 7
+    out["d3"][1] = one * (c6)  # on u0_1: 7 7 8
+    out["d3"][2] = one * (c7)  # on v0_1: 7 7 8
+    out["d3"][3] = one * (-c0*c8)  # on phi_0: 0 7 7
+    out["d3"][4] = one * (c4)  # on phi_0: 1 7 8
+    out["d3"][5] = one * (c3)  # on phi_0: 3 7 8
+    out["d3"][6] = one * ((0.6666666666666666)*c0*(-plane_xx + plane_yy))  # on phi_0: 7 7 7
+    out["d3"][7] = one * (c6)  # on phi_1: 1 7 7
+    out["d3"][8] = one * (c7)  # on phi_1: 3 7 7
+    out["d1v1"] = np.empty((8, inertia.shape[0]))
+    out["d1v1"][0] = one * (c10)  # on w0_0: 7 7
+    out["d1v1"][1] = one * (c12)  # on theta_x_0: 7 7
+    out["d1v1"][2] = one * (c13)  # on theta_y_0: 7 7
+    out["d1v1"][3] = one * (-c10)  # on phi_0: 7 4
+    out["d1v1"][4] = one * (-c12)  # on phi_0: 7 5
+    out["d1v1"][5] = one * (-c13)  # on phi_0: 7 6
+    out["d1v1"][6] = one * (c14)  # on phi_0: 7 8
+    out["d1v1"][7] = one * (-c14)  # on phi_1: 7 7
+    out["d2v1"] = np.empty((8, inertia.shape[0]))
+    out["d2v1"][0] = one * (-c15)  # on w0_0: 7 7 7
+    out["d2v1"][1] = one * (-c16)  # on theta_x_0: 7 7 7
+    out["d2v1"][2] = one * (-c11)  # on theta_y_0: 7 7 7
+    out["d2v1"][3] = one * (c15)  # on phi_0: 7 7 4
+    out["d2v1"][4] = one * (c16)  # on phi_0: 7 7 5
+    out["d2v1"][5] = one * (c11)  # on phi_0: 7 7 6
+    out["d2v1"][6] = one * (-c17)  # on phi_0: 7 7 8
+    out["d2v1"][7] = one * (c17)  # on phi_1: 7 7 7
+    out["v2"] = np.empty((2, inertia.shape[0]))
+    out["v2"][0] = one * (c18)  # on u0_0: 7 7
+    out["v2"][1] = one * (c19)  # on v0_0: 7 7
+    out["d1v2"] = np.empty((2, inertia.shape[0]))
+    out["d1v2"][0] = one * (first_y)  # on u0_0: 7 7 7
+    out["d1v2"][1] = one * (c18)  # on v0_0: 7 7 7
+    out["d1a1"] = np.empty((4, inertia.shape[0]))
+    out["d1a1"][0] = one * (c18)  # on u0_0: 7 7
+    out["d1a1"][1] = one * (c19)  # on v0_0: 7 7
+    out["d1a1"][2] = one * (c18)  # on phi_0: 7 0
+    out["d1a1"][3] = one * (c19)  # on phi_0: 7 2
+    out["d2a1"] = np.empty((4, inertia.shape[0]))
+    out["d2a1"][0] = one * (c8)  # on u0_0: 7 7 7
+    out["d2a1"][1] = one * (c20)  # on v0_0: 7 7 7
+    out["d2a1"][2] = one * (c8)  # on phi_0: 7 7 0
+    out["d2a1"][3] = one * (c20)  # on phi_0: 7 7 2
+    return out
+
+
+def inertia_coefficients_all_rigid(inertia, Omega, cf):
+    """Symbols u0_0, u0_1, v0_0, v0_1, w0_0, phi_0, phi_1; ``inertia[p, 13]``, rotor
+    speed ``Omega``, centrifugal stress ``cf[p]``.  Returns ``{signature: k[row, p]}``."""
+    one = np.ones(inertia.shape[0])
+    first_x = inertia[:, 1]
+    first_y = inertia[:, 2]
+    plane_xx = inertia[:, 3]
+    plane_xy = inertia[:, 5]
+    plane_yy = inertia[:, 4]
+    rot_xx = inertia[:, 6]
+    rot_xy = inertia[:, 8]
+    rot_yy = inertia[:, 7]
+    warp_x = inertia[:, 10]
+    warp_y = inertia[:, 11]
+    c0 = Omega*Omega
+    c1 = c0*first_x
+    c2 = cf*first_x
+    c3 = -c2
+    c4 = cf*first_y
+    c5 = -c4
+    c6 = (0.5)*c4
+    c7 = -0.5*c2
+    c8 = (0.5)*first_y
+    c9 = 2.0*Omega
+    c10 = c9*rot_xx
+    c11 = Omega*rot_xy
+    c12 = 2.0*c11
+    c13 = c9*first_x
+    c14 = c9*warp_x
+    c15 = Omega*rot_yy
+    c16 = Omega*first_y
+    c17 = Omega*warp_y
+    c18 = -first_x
+    c19 = -first_y
+    c20 = -0.5*first_x
+    out = {}
+    out["d2"] = np.empty((9, inertia.shape[0]))
+    out["d2"][0] = one * ((0.5)*c1)  # on u0_0: 5 5
+    out["d2"][1] = one * (c3)  # on u0_1: 5 6
+    out["d2"][2] = one * (c5)  # on v0_1: 5 6
+    out["d2"][3] = one * (c1)  # on phi_0: 0 5
+    out["d2"][4] = one * (c3)  # on phi_0: 1 6
+    out["d2"][5] = one * (c5)  # on phi_0: 3 6
+    out["d2"][6] = one * (-2.0*c0*plane_xy)  # on phi_0: 5 5
+    out["d2"][7] = one * (c3)  # on phi_1: 1 5
+    out["d2"][8] = one * (c5)  # on phi_1: 3 5
+    out["d3"] = np.empty((9, inertia.shape[0]))
+    out["d3"][0] = one * (-0.16666666666666666*c0*first_y)  # on u0_0: 5 5 5
+    out["d3"][1] = one * (c6)  # on u0_1: 5 5 6
+    out["d3"][2] = one * (c7)  # on v0_1: 5 5 6
+    out["d3"][3] = one * (-c0*c8)  # on phi_0: 0 5 5
+    out["d3"][4] = one * (c4)  # on phi_0: 1 5 6
+    out["d3"][5] = one * (c3)  # on phi_0: 3 5 6
+    out["d3"][6] = one * ((0.6666666666666666)*c0*(-plane_xx + plane_yy))  # on phi_0: 5 5 5
+    out["d3"][7] = one * (c6)  # on phi_1: 1 5 5
+    out["d3"][8] = one * (c7)  # on phi_1: 3 5 5
+    out["d1v1"] = np.empty((8, inertia.shape[0]))
+    out["d1v1"][0] = one * (-c10)  # on u0_1: 5 5
+    out["d1v1"][1] = one * (-c12)  # on v0_1: 5 5
+    out["d1v1"][2] = one * (c13)  # on w0_0: 5 5
+    out["d1v1"][3] = one * (c10)  # on phi_0: 5 1
+    out["d1v1"][4] = one * (c12)  # on phi_0: 5 3
+    out["d1v1"][5] = one * (-c13)  # on phi_0: 5 4
+    out["d1v1"][6] = one * (c14)  # on phi_0: 5 6
+    out["d1v1"][7] = one * (-c14)  # on phi_1: 5 5
+    out["d2v1"] = np.empty((8, inertia.shape[0]))
+    out["d2v1"][0] = one * (c11)  # on u0_1: 5 5 5
+    out["d2v1"][1] = one * (c15)  # on v0_1: 5 5 5
+    out["d2v1"][2] = one * (-c16)  # on w0_0: 5 5 5
+    out["d2v1"][3] = one * (-c11)  # on phi_0: 5 5 1
+    out["d2v1"][4] = one * (-c15)  # on phi_0: 5 5 3
+    out["d2v1"][5] = one * (c16)  # on phi_0: 5 5 4
+    out["d2v1"][6] = one * (-c17)  # on phi_0: 5 5 6
+    out["d2v1"][7] = one * (c17)  # on phi_1: 5 5 5
+    out["v2"] = np.empty((2, inertia.shape[0]))
+    out["v2"][0] = one * (c18)  # on u0_0: 5 5
+    out["v2"][1] = one * (c19)  # on v0_0: 5 5
+    out["d1v2"] = np.empty((2, inertia.shape[0]))
+    out["d1v2"][0] = one * (first_y)  # on u0_0: 5 5 5
+    out["d1v2"][1] = one * (c18)  # on v0_0: 5 5 5
+    out["d1a1"] = np.empty((4, inertia.shape[0]))
+    out["d1a1"][0] = one * (c18)  # on u0_0: 5 5
+    out["d1a1"][1] = one * (c19)  # on v0_0: 5 5
+    out["d1a1"][2] = one * (c18)  # on phi_0: 5 0
+    out["d1a1"][3] = one * (c19)  # on phi_0: 5 2
+    out["d2a1"] = np.empty((4, inertia.shape[0]))
+    out["d2a1"][0] = one * (c8)  # on u0_0: 5 5 5
+    out["d2a1"][1] = one * (c20)  # on v0_0: 5 5 5
+    out["d2a1"][2] = one * (c8)  # on phi_0: 5 5 0
+    out["d2a1"][3] = one * (c20)  # on phi_0: 5 5 2
+    return out
+
+
+def inertia_coefficients_ft_shear(inertia, Omega, cf):
+    """Symbols v0_0, v0_1, theta_x_0, phi_0, phi_1; ``inertia[p, 13]``, rotor
+    speed ``Omega``, centrifugal stress ``cf[p]``.  Returns ``{signature: k[row, p]}``."""
+    one = np.ones(inertia.shape[0])
+    first_x = inertia[:, 1]
+    first_y = inertia[:, 2]
+    plane_xx = inertia[:, 3]
+    plane_xy = inertia[:, 5]
+    plane_yy = inertia[:, 4]
+    rot_xy = inertia[:, 8]
+    rot_yy = inertia[:, 7]
+    warp_x = inertia[:, 10]
+    warp_y = inertia[:, 11]
+    c0 = -cf*first_y
+    c1 = Omega*Omega
+    c2 = cf*first_x
+    c3 = -0.5*c2
+    c4 = 2.0*Omega
+    c5 = c4*rot_xy
+    c6 = c4*warp_x
+    c7 = Omega*rot_yy
+    c8 = Omega*warp_y
+    c9 = -first_y
+    c10 = -0.5*first_x
+    out = {}
+    out["d2"] = np.empty((4, inertia.shape[0]))
+    out["d2"][0] = one * (c0)  # on v0_1: 3 4
+    out["d2"][1] = one * (c0)  # on phi_0: 1 4
+    out["d2"][2] = one * (-2.0*c1*plane_xy)  # on phi_0: 3 3
+    out["d2"][3] = one * (c0)  # on phi_1: 1 3
+    out["d3"] = np.empty((4, inertia.shape[0]))
+    out["d3"][0] = one * (c3)  # on v0_1: 3 3 4
+    out["d3"][1] = one * (-c2)  # on phi_0: 1 3 4
+    out["d3"][2] = one * ((0.6666666666666666)*c1*(-plane_xx + plane_yy))  # on phi_0: 3 3 3
+    out["d3"][3] = one * (c3)  # on phi_1: 1 3 3
+    out["d1v1"] = np.empty((4, inertia.shape[0]))
+    out["d1v1"][0] = one * (c5)  # on theta_x_0: 3 3
+    out["d1v1"][1] = one * (-c5)  # on phi_0: 3 2
+    out["d1v1"][2] = one * (c6)  # on phi_0: 3 4
+    out["d1v1"][3] = one * (-c6)  # on phi_1: 3 3
+    out["d2v1"] = np.empty((4, inertia.shape[0]))
+    out["d2v1"][0] = one * (-c7)  # on theta_x_0: 3 3 3
+    out["d2v1"][1] = one * (c7)  # on phi_0: 3 3 2
+    out["d2v1"][2] = one * (-c8)  # on phi_0: 3 3 4
+    out["d2v1"][3] = one * (c8)  # on phi_1: 3 3 3
+    out["v2"] = np.empty((1, inertia.shape[0]))
+    out["v2"][0] = one * (c9)  # on v0_0: 3 3
+    out["d1v2"] = np.empty((1, inertia.shape[0]))
+    out["d1v2"][0] = one * (-first_x)  # on v0_0: 3 3 3
+    out["d1a1"] = np.empty((2, inertia.shape[0]))
+    out["d1a1"][0] = one * (c9)  # on v0_0: 3 3
+    out["d1a1"][1] = one * (c9)  # on phi_0: 3 0
+    out["d2a1"] = np.empty((2, inertia.shape[0]))
+    out["d2a1"][0] = one * (c10)  # on v0_0: 3 3 3
+    out["d2a1"][1] = one * (c10)  # on phi_0: 3 3 0
+    return out
+
+
+def inertia_coefficients_ft_rigid(inertia, Omega, cf):
+    """Symbols v0_0, v0_1, phi_0, phi_1; ``inertia[p, 13]``, rotor
+    speed ``Omega``, centrifugal stress ``cf[p]``.  Returns ``{signature: k[row, p]}``."""
+    one = np.ones(inertia.shape[0])
+    first_x = inertia[:, 1]
+    first_y = inertia[:, 2]
+    plane_xx = inertia[:, 3]
+    plane_xy = inertia[:, 5]
+    plane_yy = inertia[:, 4]
+    rot_xy = inertia[:, 8]
+    rot_yy = inertia[:, 7]
+    warp_x = inertia[:, 10]
+    warp_y = inertia[:, 11]
+    c0 = -cf*first_y
+    c1 = Omega*Omega
+    c2 = cf*first_x
+    c3 = -0.5*c2
+    c4 = 2.0*Omega
+    c5 = c4*rot_xy
+    c6 = c4*warp_x
+    c7 = Omega*rot_yy
+    c8 = Omega*warp_y
+    c9 = -first_y
+    c10 = -0.5*first_x
+    out = {}
+    out["d2"] = np.empty((4, inertia.shape[0]))
+    out["d2"][0] = one * (c0)  # on v0_1: 2 3
+    out["d2"][1] = one * (c0)  # on phi_0: 1 3
+    out["d2"][2] = one * (-2.0*c1*plane_xy)  # on phi_0: 2 2
+    out["d2"][3] = one * (c0)  # on phi_1: 1 2
+    out["d3"] = np.empty((4, inertia.shape[0]))
+    out["d3"][0] = one * (c3)  # on v0_1: 2 2 3
+    out["d3"][1] = one * (-c2)  # on phi_0: 1 2 3
+    out["d3"][2] = one * ((0.6666666666666666)*c1*(-plane_xx + plane_yy))  # on phi_0: 2 2 2
+    out["d3"][3] = one * (c3)  # on phi_1: 1 2 2
+    out["d1v1"] = np.empty((4, inertia.shape[0]))
+    out["d1v1"][0] = one * (-c5)  # on v0_1: 2 2
+    out["d1v1"][1] = one * (c5)  # on phi_0: 2 1
+    out["d1v1"][2] = one * (c6)  # on phi_0: 2 3
+    out["d1v1"][3] = one * (-c6)  # on phi_1: 2 2
+    out["d2v1"] = np.empty((4, inertia.shape[0]))
+    out["d2v1"][0] = one * (c7)  # on v0_1: 2 2 2
+    out["d2v1"][1] = one * (-c7)  # on phi_0: 2 2 1
+    out["d2v1"][2] = one * (-c8)  # on phi_0: 2 2 3
+    out["d2v1"][3] = one * (c8)  # on phi_1: 2 2 2
+    out["v2"] = np.empty((1, inertia.shape[0]))
+    out["v2"][0] = one * (c9)  # on v0_0: 2 2
+    out["d1v2"] = np.empty((1, inertia.shape[0]))
+    out["d1v2"][0] = one * (-first_x)  # on v0_0: 2 2 2
+    out["d1a1"] = np.empty((2, inertia.shape[0]))
+    out["d1a1"][0] = one * (c9)  # on v0_0: 2 2
+    out["d1a1"][1] = one * (c9)  # on phi_0: 2 0
+    out["d2a1"] = np.empty((2, inertia.shape[0]))
+    out["d2a1"][0] = one * (c10)  # on v0_0: 2 2 2
+    out["d2a1"][1] = one * (c10)  # on phi_0: 2 2 0
+    return out

@@ -10,7 +10,9 @@ matrix ``A`` of the modal aeroelastic system (``twbgen.aeroelastic``); the
 internal nonlinear forces ``f(eta)`` enter through the columns ``Nf`` of the
 inverted left-hand side: ``x' = A x - Nf f(eta)`` with
 ``f_i = sum_{r<=s} Q[i,r,s] eta_r eta_s + sum_{r<=s<=t} C[i,r,s,t] eta_r eta_s eta_t``
-(tensors from ``nonlinear_projection``).
+(tensors from ``nonlinear_projection``).  Rotating blades and sections
+whose mass centre is off the reference axis add velocity- and
+acceleration-dependent inertia forces (``rhs_inertia``, ``rk4_inertia``).
 """
 import math
 
@@ -50,6 +52,115 @@ def rhs(x, A, Nf, Q, C, out):
         for i in range(m):
             acc -= Nf[k, i] * f[i]
         out[k] = acc
+
+
+
+
+@numba.njit(cache=True)
+def velocity_forces(eta, etad, G2, G3, P2, P3, f):
+    """Adds the velocity-dependent inertia forces to ``f``: gyroscopic
+    ``G2[i,r,s] eta_r eta'_s + G3[i,r,s,t] eta_r eta_s eta'_t`` (``r <= s``)
+    and ``P2[i,r,s] eta'_r eta'_s`` (``r <= s``) ``+ P3[i,r,s,t] eta_r eta'_s eta'_t``
+    (``s <= t``)."""
+    m = eta.shape[0]
+    for r in range(m):
+        er = eta[r]
+        for s in range(m):
+            ers = er * etad[s]
+            for i in range(f.shape[0]):
+                f[i] += G2[i, r, s] * ers
+        for s in range(r, m):
+            ers = er * eta[s]
+            vrs = etad[r] * etad[s]
+            for i in range(f.shape[0]):
+                f[i] += P2[i, r, s] * vrs
+            for t in range(m):
+                erst = ers * etad[t]
+                for i in range(f.shape[0]):
+                    f[i] += G3[i, r, s, t] * erst
+        for s in range(m):
+            for t in range(s, m):
+                evv = er * etad[s] * etad[t]
+                for i in range(f.shape[0]):
+                    f[i] += P3[i, r, s, t] * evv
+
+
+@numba.njit(cache=True)
+def nonlinear_mass(eta, M1, M2, Mn):
+    """``Mn[i, s] = sum_r M1[i,r,s] eta_r + sum_{r<=t} M2[i,r,t,s] eta_r eta_t``:
+    the state-dependent mass of the nonlinear inertia (force ``Mn eta''``)."""
+    m = eta.shape[0]
+    for i in range(Mn.shape[0]):
+        for s in range(m):
+            acc = 0.0
+            for r in range(m):
+                acc += M1[i, r, s] * eta[r]
+                for t in range(r, m):
+                    acc += M2[i, r, t, s] * eta[r] * eta[t]
+            Mn[i, s] = acc
+
+
+@numba.njit(cache=True)
+def solve_in_place(S, b):
+    """``b <- S^-1 b`` by Gaussian elimination with partial pivoting (``S`` is
+    overwritten)."""
+    n = b.shape[0]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(S[i, k]) > abs(S[p, k]):
+                p = i
+        if p != k:
+            for j in range(n):
+                S[k, j], S[p, j] = S[p, j], S[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            l = S[i, k] / S[k, k]
+            for j in range(k, n):
+                S[i, j] -= l * S[k, j]
+            b[i] -= l * b[k]
+    for k in range(n - 1, -1, -1):
+        acc = b[k]
+        for j in range(k + 1, n):
+            acc -= S[k, j] * b[j]
+        b[k] = acc / S[k, k]
+
+
+@numba.njit(cache=True)
+def rhs_inertia(x, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, out):
+    """``x' = A x - Nf (f(eta, eta') + Mn(eta) eta'')``, solved for the
+    accelerations: ``(I + Nf_v Mn) eta'' = (A x - Nf f)_v`` with ``Nf_v`` the
+    eta'-rows of ``Nf``.  ``flags``: 1 = velocity terms, 2 = mass terms."""
+    m = Q.shape[0]
+    n = x.shape[0]
+    f = np.empty(m)
+    modal_forces(x[:m], Q, C, f)
+    if flags & 1:
+        velocity_forces(x[:m], x[m:2 * m], G2, G3, P2, P3, f)
+    for k in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += A[k, j] * x[j]
+        for i in range(m):
+            acc -= Nf[k, i] * f[i]
+        out[k] = acc
+    if flags & 2:
+        Mn = np.empty((m, m))
+        nonlinear_mass(x[:m], M1, M2, Mn)
+        S = np.eye(m)
+        for i in range(m):
+            for j in range(m):
+                for k in range(m):
+                    S[i, j] += Nf[m + i, k] * Mn[k, j]
+        a = out[m:2 * m].copy()
+        solve_in_place(S, a)
+        g = np.zeros(m)
+        for i in range(m):
+            for j in range(m):
+                g[i] += Mn[i, j] * a[j]
+        for k in range(n):
+            for i in range(m):
+                out[k] -= Nf[k, i] * g[i]
 
 
 @numba.njit(cache=True)
@@ -92,6 +203,70 @@ def rk4(x0, A, Nf, Q, C, dt, steps, every, obs, twist_row, twist_limit):
         for j in range(n):
             tmp[j] = x[j] + dt * k3[j]
         rhs(tmp, A, Nf, Q, C, k4)
+        bad = False
+        for j in range(n):
+            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            if not math.isfinite(x[j]) or abs(x[j]) > 1e150:
+                bad = True
+        if not bad and twist_row >= 0:
+            tw = 0.0
+            for j in range(m):
+                tw += obs[twist_row, j] * x[j]
+            if abs(tw) > twist_limit:
+                bad = True
+        if bad:
+            return out[:saved], states[:saved], saved, 1, step * dt
+        if step % every == 0 and saved < nsave:
+            for row in range(obs.shape[0]):
+                acc = 0.0
+                for j in range(m):
+                    acc += obs[row, j] * x[j]
+                out[saved, row] = acc
+            states[saved] = x
+            saved += 1
+    return out[:saved], states[:saved], saved, 0, steps * dt
+
+
+@numba.njit(cache=True)
+def rk4_inertia(x0, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, dt, steps, every, obs, twist_row, twist_limit):
+    """Classical RK4 with step ``dt`` for ``steps`` steps (velocity- and acceleration-dependent inertia forces, ``rhs_inertia``).
+
+    Saves ``obs @ x[:m]`` (rows: recovered outputs, e.g. tip flap and tip
+    twist) and the state every ``every`` steps.  Stops early when the state
+    is not finite, exceeds 1e150, or ``|obs[twist_row] @ eta| > twist_limit``
+    (``twist_row < 0``: no twist check).  Returns ``(saved outputs [k, rows],
+    saved states [k, n], number saved, status, stop time)``; status 0 = ran to
+    the end, 1 = left the validity limits at the stop time."""
+    n = x0.shape[0]
+    m = Q.shape[0]
+    nsave = steps // every + 1
+    out = np.zeros((nsave, obs.shape[0]))
+    states = np.zeros((nsave, n))
+    x = x0.copy()
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    saved = 0
+    for row in range(obs.shape[0]):
+        acc = 0.0
+        for j in range(m):
+            acc += obs[row, j] * x[j]
+        out[0, row] = acc
+    states[0] = x
+    saved = 1
+    for step in range(1, steps + 1):
+        rhs_inertia(x, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, k1)
+        for j in range(n):
+            tmp[j] = x[j] + 0.5 * dt * k1[j]
+        rhs_inertia(tmp, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, k2)
+        for j in range(n):
+            tmp[j] = x[j] + 0.5 * dt * k2[j]
+        rhs_inertia(tmp, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, k3)
+        for j in range(n):
+            tmp[j] = x[j] + dt * k3[j]
+        rhs_inertia(tmp, A, Nf, Q, C, G2, G3, P2, P3, M1, M2, flags, k4)
         bad = False
         for j in range(n):
             x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])

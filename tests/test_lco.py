@@ -99,7 +99,13 @@ def test_bifurcation_command(tmp_path, capsys):
     assert png.stat().st_size > 10000
 
 
-def test_lco_rejects_rotating_case(capsys):
-    code = main(["lco", "table_4_3_cas_m75", "--vary", "speed", "--at", "100", "--set", "operating.omega=2.0"])
-    err = capsys.readouterr().err
-    assert code == 2 and "operating.omega" in err
+def test_lco_on_a_rotating_blade(capsys):
+    """Rotating blades run with their nonlinear inertia (Coriolis,
+    propeller moment): below the linear flutter rotor speed the response
+    decays."""
+    code = main(["lco", "table_4_8_blade_m75", "--vary", "omega", "--at", "2.3", "--t-end", "5",
+                 "--set", "solver.modes=4", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    d = json.loads(out.out)
+    assert d["response"] == "decaying"

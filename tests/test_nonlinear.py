@@ -125,17 +125,50 @@ def test_linear_part_is_the_structural_stiffness(wing):
 
 
 def test_box_inertia_and_centrifugal_potential_are_quadratic():
-    """Why only the strain energy carries nonlinear terms here: with zero
-    first moments and no rotation the kinetic energy and the centrifugal
-    potential have no cubic or quartic parts (derived)."""
+    """With zero first moments and no rotation the kinetic energy and the
+    centrifugal potential have no cubic or quartic parts (derived), so a box
+    wing at rest carries only the strain-energy nonlinearity; rotation or a
+    mass-centre offset adds inertia terms (tests/test_nonlinear_inertia.py)."""
+    import sympy as sp
+    from derive import energy
     from derive import nonlinear as dnl
-    assert dnl.inertia_nonlinear_parts() == (0, 0, 0, 0)
-    T3, T4, _, _ = dnl.inertia_nonlinear_parts(first_moments_zero=False)
-    assert T3 != 0            # a mass-centre offset would add inertia nonlinearity (not modelled)
+    L = dnl.graded_inertia_lagrangian()
+    box = {energy.INERTIA["first_x"]: 0, energy.INERTIA["first_y"]: 0, energy.Omega: 0}
+    assert all(sp.expand(L[n].subs(box)) == 0 for n in (3, 4))
+    assert all(sp.expand(L[n].subs({energy.Omega: 0})) != 0 for n in (3, 4))
+    assert all(sp.expand(L[n].subs({energy.INERTIA["first_x"]: 0, energy.INERTIA["first_y"]: 0})) != 0
+               for n in (3, 4))
     case = load_case(example_path("table_4_5_aluminium"))
     from twbgen.structure import structural_model
     inertia = structural_model(case).inertia
     assert np.abs(inertia[:, 1:3]).max() <= 1e-12 * inertia[:, 0].max()
+
+
+@pytest.mark.parametrize("variant", ["all_shear", "all_rigid", "ft_shear", "ft_rigid"])
+def test_generated_inertia_coefficients_match_sympy(variant):
+    """Generated inertia coefficient kernels against lambdify of the derived
+    inertia term tables, at random inertia integrals, Omega and cf."""
+    import sympy as sp
+    from derive import energy
+    from derive import nonlinear as dnl
+    from twbgen_generated import nonlinear_projection as gen
+    symbols, terms = dnl.inertia_force_terms(variant)
+    assert tuple(symbols) == gen.INERTIA_SYMBOLS[variant]
+    rng = np.random.default_rng(5)
+    inertia = rng.uniform(0.1, 2.0, size=(6, len(energy.INERTIA_NAMES)))
+    cf = rng.uniform(1.0, 50.0, size=6)
+    omega = 2.3
+    got = getattr(gen, "inertia_coefficients_" + variant)(inertia, omega, cf)
+    args = [energy.INERTIA[n] for n in energy.INERTIA_NAMES] + [energy.Omega, energy.cf]
+    for name, sig in gen.INERTIA_SIGNATURES.items():
+        rows = terms[sig]
+        table = gen.INERTIA_TERMS[variant][name]
+        assert table.shape[0] == len(rows)
+        for k, (a, d, v, acc, coeff) in enumerate(rows):
+            assert tuple(table[k]) == (a, *d, *v, *acc)
+            f = sp.lambdify(args, coeff, "numpy")
+            want = f(*inertia.T, omega, cf) * np.ones(6)
+            assert np.allclose(got[name][k], want, rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("variant", ["all_shear", "all_rigid", "ft_shear", "ft_rigid"])

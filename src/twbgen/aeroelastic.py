@@ -80,10 +80,14 @@ def aero_operators(case, struct, rotating, compressible=None):
             raise CaseError(f"aero.model = {model!r}: local Mach number {bad.min():.3f}..{bad.max():.3f} "
                             "is outside the indicial model's validity 0.3..0.85 (operating point "
                             f"speed {case.operating.speed:g} m/s, omega {case.operating.omega:g} rad/s)")
-    aspect = case.aspect_ratio()
     sweep = math.radians(case.aero.sweep_deg)
-    cl = lift_slope_mod.strip_lift_slopes(case.aero.lift_slope, mach, compressible, aspect, sweep)
-    b = np.asarray(case.semi_chord_at(eta), dtype=float) * np.ones_like(z)
+    if model == "none":
+        # no air: a `sections` case need not give a chord
+        cl, b = np.zeros_like(z), np.ones_like(z)
+    else:
+        cl = lift_slope_mod.strip_lift_slopes(case.aero.lift_slope, mach, compressible, case.aspect_ratio(),
+                                              sweep)
+        b = np.asarray(case.semi_chord_at(eta), dtype=float) * np.ones_like(z)
     a = offsets_at(case, eta)
     iv, ip = struct.fields.index("v0"), struct.fields.index("phi")
     B = np.stack([struct.B[iv, :2], struct.B[ip, :2]])   # lag fields take phi's functions

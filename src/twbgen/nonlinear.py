@@ -2,9 +2,11 @@
 4.2.2.3) and its time integration.
 
 Reduced model: the Galerkin coefficients are ``q = Phi eta`` with ``Phi`` the
-first ``m`` real mass-normalised modes of ``(K, M)`` (the modal route of
-``twbgen.aeroelastic``; for these modes the left and right vectors coincide,
-so the same ``Phi`` projects trial and test functions).  The linear part is
+first ``m`` real mass-normalised modes of ``(K, M)`` at the operating rotor
+speed (the modal route of ``twbgen.aeroelastic``; for these modes of the
+conservative, non-gyroscopic part the left and right vectors coincide, so the
+same ``Phi`` projects trial and test functions; the Coriolis matrix is
+projected like the aerodynamics).  The linear part is
 the modal aeroelastic state matrix ``A`` (structure + strip aerodynamics +
 lag states) exactly as the linear flutter analysis builds it; the internal
 nonlinear forces are
@@ -13,7 +15,11 @@ nonlinear forces are
 
 with ``Q``, ``C`` from the generated projection kernels
 (``twbgen_generated.nonlinear_projection``, derived in
-``derive/nonlinear.py``).  State ``x = [eta, eta', lags]``,
+``derive/nonlinear.py``): the strain energy's, plus the displacement-only
+parts of the nonlinear inertia (propeller moment, centrifugal terms of a
+mass-centre offset).  Rotation and mass-centre offsets also give
+velocity-dependent forces (gyroscopic ``G2``, ``G3``; ``P2``, ``P3``) and a
+state-dependent mass (``M1``, ``M2``): ``inertia_tensors``.  State ``x = [eta, eta', lags]``,
 ``x' = A x - Nf f(eta)``; ``Nf`` are the eta'-columns of the inverted
 left-hand side (so the aerodynamic apparent mass acts on the nonlinear force
 as on every other structural force).
@@ -68,6 +74,24 @@ class ReducedModel:
     struct: object = field(repr=False)
     nonlinear: bool = True
     condensation: str = "none"
+    # velocity- and acceleration-dependent inertia (rotation, mass-centre
+    # offset): G2 eta eta', G3 eta eta eta', P2 eta' eta', P3 eta eta' eta',
+    # nonlinear mass M1 eta, M2 eta eta (see ``inertia_tensors``)
+    inertia: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def inertia_flags(self):
+        """1: velocity terms present, 2: nonlinear mass present."""
+        t = self.inertia
+        flags = 1 if any(np.any(t.get(k, 0)) for k in ("G2", "G3", "P2", "P3")) else 0
+        return flags | (2 if any(np.any(t.get(k, 0)) for k in ("M1", "M2")) else 0)
+
+    def _inertia_args(self):
+        m = self.m
+        t = self.inertia
+        return tuple(np.ascontiguousarray(t.get(k, np.zeros(shape)))
+                     for k, shape in (("G2", (m, m, m)), ("G3", (m, m, m, m)), ("P2", (m, m, m)),
+                                      ("P3", (m, m, m, m)), ("M1", (m, m, m)), ("M2", (m, m, m, m))))
 
     @property
     def size(self):
@@ -82,8 +106,23 @@ class ReducedModel:
     def rhs(self, x):
         from twbgen_generated import nonlinear_reduced as gen
         out = np.empty_like(x)
-        gen.rhs(np.ascontiguousarray(x, dtype=float), self.A, self.Nf, self.Q, self.C, out)
+        x = np.ascontiguousarray(x, dtype=float)
+        flags = self.inertia_flags
+        if flags:
+            gen.rhs_inertia(x, self.A, self.Nf, self.Q, self.C, *self._inertia_args(), flags, out)
+        else:
+            gen.rhs(x, self.A, self.Nf, self.Q, self.C, out)
         return out
+
+    def nonlinear_mass(self, eta):
+        """``Mn(eta)``: the state-dependent part of the modal mass."""
+        m = self.m
+        Mn = np.zeros((m, m))
+        if "M1" in self.inertia:
+            Mn += np.einsum("irs,r->is", self.inertia["M1"], eta)
+        if "M2" in self.inertia:
+            Mn += np.einsum("irts,r,t->is", self.inertia["M2"], eta, eta)
+        return Mn
 
     def strain_energy(self, eta):
         """Reduced elastic energy ``1/2 eta^T Lambda eta + E3 + E4``; by
@@ -95,9 +134,14 @@ class ReducedModel:
         return 0.5 * eta @ (self.omega2 * eta) + eta @ f2 / 3.0 + eta @ f3 / 4.0
 
     def total_energy(self, x):
-        """Kinetic + strain energy of the structure (mass-normalised modes)."""
+        """Kinetic + strain energy of the structure (mass-normalised modes).
+
+        For a rotating blade this is Jacobi's integral ``T2 - T0 + V`` of the
+        motion relative to the rotating frame (the centrifugal ``-T0`` and
+        ``V_c`` sit in the stiffness and in ``Q``, ``C``; gyroscopic forces do
+        no work); the nonlinear mass adds ``1/2 eta'^T Mn(eta) eta'``."""
         eta, etad = x[: self.m], x[self.m: 2 * self.m]
-        return 0.5 * etad @ etad + self.strain_energy(eta)
+        return 0.5 * etad @ etad + 0.5 * etad @ self.nonlinear_mass(eta) @ etad + self.strain_energy(eta)
 
     def tip(self, states):
         """Tip flap displacement (m) and tip twist (rad) of state rows."""
@@ -107,7 +151,9 @@ class ReducedModel:
         """RK4 step for a run of ``t_end`` seconds (see ``ENERGY_TOL``)."""
         w = max(np.abs(np.linalg.eigvals(self.A)).max(), 1e-12)
         wdt = STEP_FACTOR
-        if t_end and self.n_lag == 0 and not np.any(self.A[self.m:2 * self.m, self.m:2 * self.m]):
+        damping = self.A[self.m:2 * self.m, self.m:2 * self.m]
+        # conservative: no air, velocity block at most gyroscopic (skew)
+        if t_end and self.n_lag == 0 and np.allclose(damping, -damping.T, atol=1e-12):
             wdt = min(wdt, (72.0 * ENERGY_TOL / (w * t_end)) ** 0.2)
         return wdt / w
 
@@ -141,6 +187,67 @@ def fold_cubic(Cfull):
     distinct = np.where((r == s) & (s == t), 1.0, np.where((r == s) | (s == t) | (r == t), 3.0, 6.0))
     mask = (r <= s) & (s <= t)
     return S * (distinct / 6.0 * mask)[None]
+
+
+def fold_groups(full, groups):
+    """Fold ``full[i, ...]`` whose trailing axes form groups of identical
+    factors (sizes ``groups``): each group's indices are summed over their
+    orderings and stored once, sorted (``r <= s <= ...``)."""
+    import itertools
+    out = full
+    axis = 1
+    m = full.shape[1] if full.ndim > 1 else 0
+    for g in groups:
+        if g > 1:
+            axes = list(range(axis, axis + g))
+            total = np.zeros_like(out)
+            for perm in itertools.permutations(axes):
+                order = list(range(out.ndim))
+                for a, b in zip(axes, perm):
+                    order[a] = b
+                total = total + out.transpose(order)
+            weight = np.zeros((m,) * g)
+            for idx in itertools.product(range(m), repeat=g):
+                if list(idx) == sorted(idx):
+                    weight[idx] = 1.0 / np.prod([math.factorial(idx.count(v)) for v in set(idx)])
+            shape = [1] * out.ndim
+            for a in axes:
+                shape[a] = m
+            out = total * weight.reshape(shape)
+        axis += g
+    return out
+
+
+# Inertia signatures of the generated tables -> reduced-model tensors.
+INERTIA_TENSORS = {"d2": "Q", "d3": "C", "d1v1": "G2", "d2v1": "G3", "v2": "P2", "d1v2": "P3",
+                   "d1a1": "M1", "d2a1": "M2"}
+
+
+def inertia_tensors(struct, shapes, test_shapes=None):
+    """Modal tensors of the nonlinear inertia and centrifugal forces
+    (``derive.nonlinear.inertia_forces``): ``{name: tensor}`` for the
+    signatures that are not identically zero at this operating point (all
+    vanish for a non-rotating section whose mass centre is on the reference
+    axis).  ``Q``, ``C`` (displacement-only parts) add to the elastic ones."""
+    from twbgen_generated import nonlinear_projection as gen
+    v = struct.variant
+    symbols = gen.INERTIA_SYMBOLS[v]
+    PR = symbol_values(struct, shapes, symbols)
+    PL = PR if test_shapes is None else symbol_values(struct, test_shapes, symbols)
+    cf = np.zeros_like(struct.w) if struct.cf is None else struct.cf
+    coeffs = getattr(gen, "inertia_coefficients_" + v)(struct.inertia, struct.omega, cf)
+    letters = "rsuv"
+    out = {}
+    for name, sig in gen.INERTIA_SIGNATURES.items():
+        rows = gen.INERTIA_TERMS[v][name]
+        k = coeffs[name] * struct.w
+        if rows.shape[0] == 0 or not np.any(k):
+            continue
+        n = sum(sig)
+        spec = "tp,tip," + ",".join(f"t{letters[j]}p" for j in range(n)) + "->i" + letters[:n]
+        full = np.einsum(spec, k, PL[rows[:, 0]], *(PR[rows[:, 1 + j]] for j in range(n)), optimize=True)
+        out[INERTIA_TENSORS[name]] = fold_groups(full, [g for g in sig if g])
+    return out
 
 
 def modal_tensors(struct, shapes, test_shapes=None):
@@ -228,9 +335,6 @@ def reduced_model(case, modes=None, nonlinear=True, struct=None, shapes=None, ro
     (:func:`static_condensation`); ``"axial"`` only the axial ones."""
     if condensation not in CONDENSATION:
         raise CaseError(f"condensation: expected one of {CONDENSATION}, got {condensation!r}")
-    if case.operating.omega > 0.0:
-        raise CaseError("operating.omega: the nonlinear reduced model covers non-rotating wings only "
-                        "(rotating-blade inertia nonlinearities are not derived yet; docs/nonlinear.md)")
     struct = struct or structural_model(case)
     m = int(modes or case.solver.modes)
     if shapes is None:
@@ -252,16 +356,21 @@ def reduced_model(case, modes=None, nonlinear=True, struct=None, shapes=None, ro
     cols = np.zeros((2 * n + nl, n))
     cols[n:2 * n] = np.eye(n)
     Nf = np.linalg.solve(lhs, cols)
+    inertia = {}
     if nonlinear:
         Q, C = modal_tensors(struct, shapes)
         if condensation != "none":
             C = C + static_condensation(struct, shapes, condensation)
+        inertia = inertia_tensors(struct, shapes)
+        Q = Q + inertia.pop("Q", 0.0)
+        C = C + inertia.pop("C", 0.0)
     else:
         Q, C = np.zeros((m, m, m)), np.zeros((m, m, m, m))
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(Q)) and np.all(np.isfinite(C))):
+    if not all(np.all(np.isfinite(X)) for X in (A, Q, C, *inertia.values())):
         raise NumericalError("reduced nonlinear model contains NaN or inf")
     return ReducedModel(m, nl, np.ascontiguousarray(A), np.ascontiguousarray(Nf), Q, C, shapes,
-                        np.asarray(omega2, float), tip_rows(struct, shapes), struct, nonlinear, condensation)
+                        np.asarray(omega2, float), tip_rows(struct, shapes), struct, nonlinear, condensation,
+                        inertia)
 
 
 @dataclass
@@ -312,8 +421,14 @@ def simulate(model, t_end, dt=None, x0=None, eta0=DEFAULT_ETA0, save_dt=None, me
     every = max(1, int(round((save_dt or dt) / dt)))
     limit = math.radians(twist_limit_deg)
     if method == "rk4":
-        out, states, saved, status, stop = gen.rk4(x0, model.A, model.Nf, model.Q, model.C, dt, steps, every,
-                                                   model.obs, 1, limit)
+        flags = model.inertia_flags
+        if flags:
+            out, states, saved, status, stop = gen.rk4_inertia(
+                x0, model.A, model.Nf, model.Q, model.C, *model._inertia_args(), flags, dt, steps, every,
+                model.obs, 1, limit)
+        else:
+            out, states, saved, status, stop = gen.rk4(x0, model.A, model.Nf, model.Q, model.C, dt, steps,
+                                                       every, model.obs, 1, limit)
         t = np.arange(saved) * every * dt
         return Simulation(t, out[:, 0], out[:, 1], states, "divergent" if status else "ok",
                           float(stop) if status else None, dt, method)

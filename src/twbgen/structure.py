@@ -43,6 +43,7 @@ class StructuralModel:
     B: np.ndarray        # basis values B[f, d, k, p] per unknown f
     a: np.ndarray        # section stiffness a[p, 8, 8]
     inertia: np.ndarray  # inertia integrals [p, 13]
+    cf: np.ndarray | None = None   # centrifugal stress T(z)/m(z) at the points (m^2/s^2)
 
     def at_omega(self, omega: float, spun: "StructuralModel") -> "StructuralModel":
         """The model at rotor speed ``omega`` from this one (at rest) and
@@ -53,7 +54,8 @@ class StructuralModel:
         if self.omega != 0.0 or spun.omega != 1.0:
             raise ValueError("at_omega needs the models at 0 and 1 rad/s")
         return dataclasses.replace(self, omega=float(omega), G=omega * spun.G,
-                                   K=self.K + omega**2 * (spun.K - self.K))
+                                   K=self.K + omega**2 * (spun.K - self.K),
+                                   cf=None if spun.cf is None else omega**2 * spun.cf)
 
     def field_slice(self, name: str) -> slice:
         i = self.fields.index(name)
@@ -208,4 +210,4 @@ def structural_model(case, omega=None, trial_functions=None, basis=None, quadrat
         return section_properties(case, r)[1][:, 0]
     cf = centrifugal_stress(z, mass_at, omega, case.operating.hub_radius, L)
     M, G, K = getattr(gen, "assemble_" + variant)(B, w, a, inertia, cf, omega)
-    return StructuralModel(variant, gen.VARIANTS[variant], N, kind, L, omega, M, G, K, z, w, B, a, inertia)
+    return StructuralModel(variant, gen.VARIANTS[variant], N, kind, L, omega, M, G, K, z, w, B, a, inertia, cf)
