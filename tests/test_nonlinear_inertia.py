@@ -289,3 +289,42 @@ def test_velocity_forces_follow_from_the_nonlinear_mass(dofs):
         lagrange = np.einsum("kis,k,s->i", dM, etad, etad) - 0.5 * np.einsum("iks,k,s->i", dM, etad, etad)
         assert np.allclose(velocity_forces(model, eta, etad), lagrange, rtol=1e-7,
                            atol=1e-8 * np.abs(lagrange).max())
+
+
+def critical_mode_growth(model, sim):
+    """Growth rate (1/s) of the response's component along the least stable
+    eigenvector of the linear part: ``c(t) = w^T x(t)``, ``w`` its left
+    eigenvector (the other modes drop out of ``c`` exactly in the linear
+    range), fitted as ``log |c|`` against time."""
+    lam, W = np.linalg.eig(model.A.T)
+    k = int(np.argmax(lam.real))
+    c = sim.states @ W[:, k]
+    return np.polyfit(sim.t, np.log(np.abs(c)), 1)[0], lam[k].real
+
+
+def test_rotating_blade_onset_at_the_flutter_rotor_speed(blade_case):
+    """Rotating -75 deg box blade (Table 4-8/4-9, Wagner, m = 9, nonlinear
+    inertia and strain terms on), modal coordinates 1e-6: the rotor speed at
+    which small disturbances stop decaying equals the linear flutter rotor
+    speed within 1 % (ours 2.572 rad/s; the thesis's 3.26 is a difference of
+    the linear model, docs/validation_compressible_blade.md).  This blade's
+    flutter branch is extremely weak (growth 2.9e-6 1/s at 1.005 x the
+    flutter rotor speed), far below what a tip-twist envelope over a run
+    can resolve against the other, decaying modes, so the growth is
+    measured on the critical eigenvector's component."""
+    from twbgen.flutter import flutter
+    wf = flutter(blade_case, "omega", (2.3, 2.9), points=5).critical
+    assert abs(wf - 2.5716) < 0.01
+    values = (0.995 * wf, 1.005 * wf)
+    rates = []
+    for v in values:
+        model = nl.reduced_model(blade_case.with_overrides({"operating.omega": v}))
+        assert model.inertia_flags == 1
+        sim = nl.simulate(model, 40.0, save_dt=0.05)
+        assert sim.status == "ok" and np.abs(sim.tip_twist).max() < 1e-5
+        rate, linear = critical_mode_growth(model, sim)
+        assert abs(rate - linear) < 0.05 * abs(linear), (rate, linear)
+        rates.append(rate)
+    assert rates[0] < 0 < rates[1]
+    w0 = values[0] + (values[1] - values[0]) * (-rates[0]) / (rates[1] - rates[0])
+    assert abs(w0 / wf - 1) < 0.01, (w0, wf, rates)
