@@ -164,3 +164,29 @@ def test_compressible_onset_at_the_flutter_mach_number():
     assert rates[0] < 0 < rates[1]
     m0 = values[0] + (values[1] - values[0]) * (-rates[0]) / (rates[1] - rates[0])
     assert abs(m0 / mf - 1) < 0.01, (m0, mf, rates)
+
+
+def test_compressible_onset_at_the_flutter_mach_number_minus_45():
+    """Table 4-12 wing at -45 deg (indicial): small disturbances stop
+    decaying at the linear flutter Mach number within 1 %.  Our first
+    instability here is the weak 1C branch (M = 0.609, 23.5 rad/s, growth
+    rate ~1.6 1/s per unit Mach; the 1F branch follows at 0.621), not the
+    thesis's 0.73 / 34.56 rad/s (strict xfail in test_flutter_compressible.py).
+    41 grid points: 7 miss the 1C crossing and report the 1F one.  The
+    records are 40 s, fitted over 20-40 s: at this growth rate the first
+    ~10 s are the decay of the nearby 1F branch beating against 1C (an 8 s
+    record gives positive growth on both sides)."""
+    from twbgen.flutter import flutter
+    case = load_case(example_path("table_4_12_cas_m75"), {"structure.box.ply_angle_deg": -45.0})
+    r = flutter(case, "mach", (0.5, 0.8), points=41)
+    assert r.instability == "flutter"
+    mf = r.critical
+    values = (0.995 * mf, 1.005 * mf)
+    rates = []
+    for v in values:
+        sim = nl.simulate(nl.reduced_model(case.with_overrides({"operating.mach": v})), 40.0, save_dt=0.005)
+        assert sim.status == "ok" and np.abs(sim.tip_twist).max() < 1e-3
+        rates.append(envelope_growth(sim))
+    assert rates[0] < 0 < rates[1]
+    m0 = values[0] + (values[1] - values[0]) * (-rates[0]) / (rates[1] - rates[0])
+    assert abs(m0 / mf - 1) < 0.01, (m0, mf, rates)
