@@ -78,15 +78,17 @@ def bench_flutter_sweep(points=200):
     from twbgen.flutter import flutter, set_parameter
     case = table_4_12_wing()
     flutter(case, "mach", (0.3, 0.85), points=5)          # compile and warm up
-    t0 = time.perf_counter()
+    # best of 3 for both: single timings on a shared 2-core machine gave
+    # ratios from 0.24 to 14.6
     result = flutter(case, "mach", (0.3, 0.85), points=points)
-    sweep = time.perf_counter() - t0
+    sweep = best_of(lambda: flutter(case, "mach", (0.3, 0.85), points=points), repeat=3)
     values = np.linspace(0.3, 0.85, points)
     matrices = [build_system(set_parameter(case, "mach", v)).A for v in values]
-    t0 = time.perf_counter()
-    for A in matrices:
-        np.linalg.eig(A)
-    bare = time.perf_counter() - t0
+
+    def bare_solves():
+        for A in matrices:
+            np.linalg.eig(A)
+    bare = best_of(bare_solves, repeat=3)
     print(f"flutter sweep (Table 4-12 wing, indicial, m = 7, {points} points, {matrices[0].shape[0]} states): "
           f"{sweep:.2f} s; bare eigen-solves {bare:.2f} s; ratio {sweep / bare:.2f} (target <= 3); "
           f"result {result.instability} at M = {result.critical}")
