@@ -92,6 +92,21 @@ def test_forces_equal_gradient_of_directly_quadratured_energy(wing):
         assert np.linalg.norm(nonlin) > 1e-3 * np.linalg.norm(linear)
 
 
+def test_cus_forces_equal_gradient_of_directly_quadratured_energy():
+    """The same check for the CUS layup (extension-twist and bending-shear
+    couplings instead of CAS's), -75 deg, the Table 4-3 box."""
+    case = load_case(example_path("table_4_3_cas_m75"), {"aero.model": "none", "structure.box.layup": "CUS"})
+    cus = nl.reduced_model(case, condensation="none")
+    struct, Phi = cus.struct, cus.shapes
+    a = np.abs(struct.a[0])
+    assert a[1, 4] > 0 and a[0, 1] == 0 and a[4, 5] == 0   # CUS a25; CAS's a12, a56 absent
+    eta = random_state(cus, 10.0, 4)
+    g = fd_gradient(lambda e: graded_energy(struct, Phi @ e), eta, 0.05 * np.abs(eta).max())
+    nonlin = g - cus.omega2 * eta
+    assert np.linalg.norm(cus.forces(eta) - nonlin) <= 1e-6 * np.linalg.norm(nonlin)
+    assert np.linalg.norm(nonlin) > 1e-3 * np.linalg.norm(g)
+
+
 def truncation_errors(model, amplitudes, seed=3):
     """|f_model - grad E_exact| / |grad E_exact| at scaled random states
     (complex-step gradients of the untruncated energy)."""
