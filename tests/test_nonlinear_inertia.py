@@ -162,11 +162,14 @@ def blade_case():
     return load_case(example_path("table_4_8_blade_m75"))
 
 
-def test_rotating_blade_linearizes_to_the_flutter_system(blade_case):
-    """Nonlinear terms off, rotating box blade at 3 rad/s: the reduced model's
-    eigenvalues are the linear flutter analysis's; on, the Jacobian of the
-    RHS at rest is the same matrix and the gyroscopic tensors are active."""
-    case = blade_case.with_overrides({"solver.modes": 5})
+@pytest.mark.parametrize("aero", ["wagner", "mixed"])
+def test_rotating_blade_linearizes_to_the_flutter_system(blade_case, aero):
+    """Nonlinear terms off, rotating box blade at 3 rad/s (Wagner; mixed:
+    indicial lag states on the outboard span above the switch Mach): the
+    reduced model's eigenvalues are the linear flutter analysis's; on, the
+    Jacobian of the RHS at rest is the same matrix and the gyroscopic
+    tensors are active."""
+    case = blade_case.with_overrides({"solver.modes": 5, "aero.model": aero})
     lin = nl.reduced_model(case, nonlinear=False)
     ref = np.sort_complex(np.linalg.eigvals(build_system(case).A))
     assert np.allclose(np.sort_complex(np.linalg.eigvals(lin.A)), ref, rtol=1e-8, atol=1e-8)
