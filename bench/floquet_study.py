@@ -42,8 +42,8 @@ def row_of(angle, v, r, model, condensation):
             "max_flutter_plane_angle_deg": float(np.degrees(np.angle(mu[jf]))) if jf is not None else None,
             "max_flutter_plane_label": labs[jf] if jf is not None else None,
             "min_distance_to_minus_1": float(np.min(np.abs(mu + 1.0))),
-            "multipliers": [[float(abs(z)), float(np.degrees(np.angle(z))), lab]
-                            for z, lab in zip(r.multipliers, r.labels)],
+            "multipliers": [[float(abs(z)), float(np.degrees(np.angle(z))), lab]          # the 10 largest
+                            for z, lab in zip(r.multipliers[:10], r.labels[:10])],
             "linear_unstable": [[u.real, u.imag, b] for u, b in unstable],
             "linear_top": [[complex(x).real, complex(x).imag, b] for x, b in zip(lam[:4], llab[:4])]}
 
@@ -166,6 +166,17 @@ def plot(rows, path):
     plt.close(fig)
 
 
+def _rounded(x, digits=7):
+    """Floats to ``digits`` significant digits (a smaller JSON)."""
+    if isinstance(x, float):
+        return float(f"{x:.{digits}g}")
+    if isinstance(x, dict):
+        return {k: _rounded(v, digits) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_rounded(v, digits) for v in x]
+    return x
+
+
 def main(argv=None):
     args = argv or sys.argv[1:]
     if "--plot-only" in args:
@@ -200,8 +211,8 @@ def main(argv=None):
         print(f"  linear {s['angle']} {s['speed']:g} m={s['modes']}: unstable "
               f"{[(round(x[0], 4), round(x[1], 2), x[2]) for x in uns]} next "
               f"{[(round(x[0], 4), round(x[1], 2), x[2]) for x in b[len(uns):len(uns) + 3]]}", file=sys.stderr)
-    (ROOT / "bench" / "floquet_study.json").write_text(json.dumps({"lco": rows, "crossings": cross,
-                                                                   "simulations": sims, "linear": lin}, indent=1))
+    (ROOT / "bench" / "floquet_study.json").write_text(json.dumps(_rounded({"lco": rows, "crossings": cross,
+                                                                            "simulations": sims, "linear": lin})))
     plot(rows, ROOT / "docs" / "figures" / "lco_floquet_multipliers.png")
 
 
