@@ -170,9 +170,18 @@ def symmetric_tensors(model):
 
 
 def model_functions(model):
-    """``(rhs, jac)`` of the reduced model (``jac`` analytic)."""
+    """``(rhs, jac)`` of the reduced model (``jac`` analytic for the
+    displacement-only forces; central differences of the RHS when the model
+    carries velocity- or acceleration-dependent inertia, i.e. rotating blades
+    and mass-centre offsets)."""
     S2, S3 = symmetric_tensors(model)
     m, A, Nf = model.m, model.A, model.Nf
+    if model.inertia_flags:
+        def fd_jac(x):
+            h = 1e-7 * max(1.0, np.abs(x).max())
+            return np.column_stack([(model.rhs(x + h * e) - model.rhs(x - h * e)) / (2 * h)
+                                    for e in np.eye(x.size)])
+        return model.rhs, fd_jac
 
     def jac(x):
         eta = x[:m]
