@@ -44,6 +44,29 @@ def test_classifier_on_synthetic_signals():
     assert lco_mod.classify(synthetic(t, t * 0, t * 0, status="divergent"))[0] == "divergent"
 
 
+def test_classifier_after_a_jump_between_attractors():
+    """A symmetric LCO that jumps at 130 s to an offset one with a smaller
+    twist amplitude (as the NREL 5-MW blade does at 2.7 rad/s): classified on
+    the stationary part after the jump, periodic, not 'decaying'; a slow
+    decay is still 'decaying'; a periodic orbit whose Poincare points still
+    drift by more than 1 % (harmonics only in the spectrum) is periodic but
+    not settled."""
+    t = np.arange(0, 200, 0.01)
+    w1 = 2 * np.pi * 1.0
+    after = t > 130
+    twist = np.where(after, -0.01 + 0.4 * np.sin(w1 * t), np.sin(w1 * t))
+    flap = np.where(after, 0.6 + 0.5 * np.cos(w1 * t), np.cos(w1 * t))
+    sim = synthetic(t, flap, twist)
+    resp, det = lco_mod.classify(sim)
+    assert resp == "periodic" and det["settled"] and det["window_start"] >= 130.0
+    slow = synthetic(t, np.exp(-0.004 * t) * np.cos(w1 * t), np.exp(-0.004 * t) * np.sin(w1 * t))
+    assert lco_mod.classify(slow)[0] == "decaying"
+    drift = synthetic(t, (1 + 0.04 * t / 200) * np.cos(w1 * t) + 0.1 * np.cos(2 * w1 * t) + 0.05 * t / 200,
+                      np.sin(w1 * t))
+    resp, det = lco_mod.classify(drift)
+    assert resp == "periodic" and not det["settled"]
+
+
 def test_subcritical_response_decays(wing_case):
     r = lco_mod.lco(wing_case, "speed", 95.0, t_end=30.0)
     assert r.response == "decaying" and r.linear_growth_rate < 0

@@ -4,7 +4,11 @@
 A response is computed from small initial modal coordinates (1e-6 in every
 mode unless given) by the fixed-step RK4 of ``twbgen.nonlinear`` and
 classified on the *analysis window*, the last half of the record (the first
-half is treated as transient).  Criteria, in order:
+half is treated as transient), or its stationary trailing part when the
+response jumps to another attractor inside it (``analysis_window``: trailing
+eighths agreeing within 2 % in tip-twist peak-to-peak and mid-range, preceded by
+one that differs by more than 10 %; ``window_start`` in the JSON).  Criteria,
+in order:
 
 1. **divergent**: the run left the model's validity (state not finite or
    above 1e150, or ``|tip twist| > TWIST_LIMIT_DEG`` = 30 deg); ``stop_time``
@@ -20,11 +24,17 @@ half is treated as transient).  Criteria, in order:
    (period-k if k clusters; ``period`` in the JSON).
 4. **quasi-periodic**: otherwise, if the one-sided PSD of the tip flap (Hann
    window) is discrete: at least ``LINE_POWER`` (90 %) of its power lies within
-   +-3 bins of its 30 highest local maxima.
+   +-3 bins of its 30 highest local maxima, and one of those lines, not a
+   harmonic of the dominant one, carries at least ``SECOND_LINE`` (1e-4) of
+   its power.  A discrete spectrum of harmonics only is a periodic orbit whose
+   Poincare points have not converged to 1 % yet: **periodic**, period 1,
+   ``settled`` false.
 5. **chaotic**: otherwise (broadband spectrum, scattered Poincare points).
 
 ``settled`` is false when the twist amplitude still grows by more than 10 %
-across the window: the run should be made longer (``--t-end``).
+across the window, or its eighths differ by more than 10 % (a jump to
+another attractor too late in the record to leave a stationary tail): the run
+should be made longer (``--t-end``).
 """
 from __future__ import annotations
 
@@ -46,6 +56,9 @@ DECLINE_RATIO = 0.98
 GROW_RATIO = 1.1
 MAX_PERIOD = 8
 POINCARE_TOL = 0.01
+TAIL_TOL = 0.02
+SECOND_LINE = 1e-4
+JUMP_TOL = 0.10
 LINE_POWER = 0.90
 PEAKS = 30
 RESPONSES = ("decaying", "periodic", "quasi-periodic", "chaotic", "divergent")
@@ -102,15 +115,65 @@ def line_fraction(p, peaks=PEAKS, half_width=3):
     return float(p[mask].sum() / p.sum())
 
 
+def off_harmonic_power(p, peaks=PEAKS, half_width=3):
+    """Largest power of a spectral line (one of the ``peaks`` highest local
+    maxima) that is not a harmonic of the dominant line, relative to the
+    dominant line: ~0 for a periodic signal (its lines are the harmonics
+    ``k f0``), O(1e-3..1) with a second incommensurate frequency."""
+    loc = np.flatnonzero((p[1:-1] > p[:-2]) & (p[1:-1] >= p[2:])) + 1
+    if loc.size == 0:
+        return 0.0
+    top = loc[np.argsort(p[loc])[::-1][:peaks]]
+    k0 = top[0]
+    worst = 0.0
+    for k in top[1:]:
+        harmonic = round(k / k0)
+        if harmonic >= 1 and abs(k - harmonic * k0) <= half_width * max(harmonic, 1):
+            continue
+        worst = max(worst, float(p[k] / p[k0]))
+    return worst
+
+
+def analysis_window(sim):
+    """Slice of the analysis window: the last half of the record or, when the
+    response changed regime inside it (a jump to another attractor, e.g. a
+    symmetric LCO giving way to an offset one), its stationary trailing part.
+
+    The last half is cut into eighths; the trailing eighths whose tip-twist
+    peak-to-peak and mid-range agree with the last one's within ``TAIL_TOL`` of its
+    peak-to-peak form the tail.  The tail becomes the window if it spans 2 to
+    7 eighths and the eighth before it differs by more than ``JUMP_TOL`` (a
+    jump, not the slow drift of a decaying or growing response)."""
+    n = sim.t.size
+    start = n // 2
+    if n - start < 16:
+        return slice(start, n)
+    parts = np.array_split(np.arange(start, n), 8)
+    pp = np.array([np.ptp(sim.tip_twist[p]) for p in parts])
+    # mid-range, not mean: exact for a periodic signal whatever the segment
+    # length (a mean over a non-integer number of cycles is off by ~pp/(2 pi n))
+    mean = np.array([(sim.tip_twist[p].max() + sim.tip_twist[p].min()) / 2 for p in parts])
+    ref = max(pp[-1], 1e-300)
+
+    def differs(i, tol):
+        return abs(pp[i] - pp[-1]) > tol * ref or abs(mean[i] - mean[-1]) > tol * ref
+    k = 0
+    while k < 8 and not differs(7 - k, TAIL_TOL):
+        k += 1
+    if 2 <= k < 8 and differs(7 - k, JUMP_TOL):
+        start = int(parts[8 - k][0])
+    return slice(start, n)
+
+
 def classify(sim):
     """``(response, details)`` of a :class:`twbgen.nonlinear.Simulation`; see
     the module docstring for the criteria."""
-    details = {"settled": True, "period": None, "line_power_fraction": None}
+    details = {"settled": True, "period": None, "line_power_fraction": None, "window_start": None}
     if sim.status == "divergent":
         details["settled"] = False
         return "divergent", details
-    n = sim.t.size
-    w = slice(n // 2, n)
+    w = analysis_window(sim)
+    details["window_start"] = float(sim.t[w.start])
     tw = sim.tip_twist[w]
     q = max(tw.size // 4, 2)
     first, last = np.ptp(tw[:q]), np.ptp(tw[-q:])
@@ -118,7 +181,8 @@ def classify(sim):
     steady_decline = bool(np.all(np.diff(seg) < 0.0) and seg[-1] < DECLINE_RATIO * seg[0])
     if last < 1e-12 or last < DECAY_RATIO * first or steady_decline:
         return "decaying", details
-    details["settled"] = bool(last <= GROW_RATIO * first)
+    # still growing, or a jump to another attractor left too short a tail
+    details["settled"] = bool(last <= GROW_RATIO * first and seg.max() <= (1 + JUMP_TOL) * seg.min())
     (up, _), (down, _) = poincare(sim.t[w], sim.tip_flap[w], tw)
     amp = 0.5 * np.ptp(sim.tip_flap[w])
     tol = POINCARE_TOL * max(amp, 1e-300)
@@ -130,6 +194,12 @@ def classify(sim):
     f, p = psd(sim.tip_flap[w], sim.t[1] - sim.t[0])
     frac = line_fraction(p)
     details["line_power_fraction"] = frac
+    if frac >= LINE_POWER and off_harmonic_power(p) < SECOND_LINE:
+        # discrete spectrum of harmonics only, Poincare points not yet within
+        # POINCARE_TOL: a periodic orbit still converging (longer --t-end)
+        details["settled"] = False
+        details["period"] = 1
+        return "periodic", details
     return ("quasi-periodic" if frac >= LINE_POWER else "chaotic"), details
 
 
@@ -153,6 +223,7 @@ class LcoResult:
     simulation: object = field(repr=False, default=None)
     model: object = field(repr=False, default=None)
     title: str = ""
+    window_start: float | None = None   # s, start of the analysis window
 
     def to_json_dict(self):
         return {"response": self.response, "tip_flap_amplitude": self.tip_flap_amplitude,
@@ -162,7 +233,8 @@ class LcoResult:
                 "period": self.period, "line_power_fraction": self.line_power_fraction,
                 "linear_growth_rate": self.linear_growth_rate, "modes": self.model.m if self.model else None,
                 "condensation": self.model.condensation if self.model else None,
-                "poincare_up": self.poincare_up, "poincare_down": self.poincare_down}
+                "poincare_up": self.poincare_up, "poincare_down": self.poincare_down,
+                "window_start": self.window_start}
 
     def format_table(self):
         lines = [self.title, f"{self.vary} = {self.value:g}: {self.response}"
@@ -191,7 +263,8 @@ class LcoResult:
         ax[0, 0].plot(sim.t, sim.tip_flap, lw=0.4, color="C0")
         ax[0, 0].set(xlabel="t (s)", ylabel="tip flap (m)", title="time history")
         n = sim.t.size
-        w = slice(n // 2, n)
+        w = analysis_window(sim)
+        ax[0, 0].axvline(sim.t[w.start], color="0.6", lw=0.8, ls="--")
         rate = sim.states[:, mod.m:2 * mod.m] @ mod.obs[0]
         ax[0, 1].plot(sim.tip_flap[w], rate[w], lw=0.5)
         ax[0, 1].set(xlabel="tip flap (m)", ylabel="tip flap rate (m/s)", title="phase portrait (window)")
@@ -232,7 +305,7 @@ def lco(case, vary="speed", at=None, t_end=None, eta0=nl.DEFAULT_ETA0, x0=None, 
 def summarize(sim, model, vary, value, t_end, title=""):
     response, details = classify(sim)
     n = sim.t.size
-    w = slice(n // 2, n)
+    w = analysis_window(sim)
     growth = float(np.linalg.eigvals(model.A).real.max())
     if response == "divergent" or n < 8:
         amp_f = amp_t = float("nan")
@@ -247,7 +320,7 @@ def summarize(sim, model, vary, value, t_end, title=""):
         up, down = [float(v) for v in u[-50:]], [float(v) for v in d[-50:]]
     return LcoResult(response, amp_f, amp_t, freq, vary, value, t_end, sim.dt, sim.stop_time,
                      details["settled"], details["period"], details["line_power_fraction"], growth, up, down,
-                     sim, model, title)
+                     sim, model, title, details["window_start"])
 
 
 @dataclass
