@@ -235,7 +235,7 @@ def test_rotating_blade_conserves_jacobi_integral(blade_case):
 def offset_case(omega, dofs="flap-torsion"):
     """Flap-torsion `sections` wing with a mass-centre offset (Goland-like).
     EI_edge is given (10 x EI_flap): left out it stands in as 1e6 x EI_flap,
-    and the chordwise curvature ``v0'' sin(phi)`` of a bent, twisted section
+    and the chordwise curvature ``phi' v0'`` (D4) of a bent, twisted section
     then locks the flap-torsion motion (nonlinear forces 1e4 x the linear
     ones at 0.1 m of tip flap)."""
     return case_from_dict({
