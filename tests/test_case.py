@@ -448,3 +448,19 @@ def test_cg_offset_beyond_polar_inertia_is_rejected(tmp_path):
     with pytest.raises(CaseError) as info:
         load_case(p)
     assert "structure.sections.cg_offset" in str(info.value)
+
+
+def test_cg_offset_needs_edge_inertia_with_all_unknowns(tmp_path):
+    """With the axial motion (dofs = "all") an offset mass centre makes the
+    mass matrix indefinite unless the rotary inertia about y exceeds
+    mass * cg_offset^2: rejected naming edge_inertia, accepted with it."""
+    text = edit(SECTIONS, "structure.sections", "cg_offset = [0.1, 0.1, 0.1]")
+    text = edit(text, "structure.sections", "EI_edge = [2.0e7, 1.5e7, 1.2e7]")
+    with pytest.raises(CaseError) as info:
+        load_case(write(tmp_path, text))
+    assert "structure.sections.edge_inertia" in str(info.value) and "0.12" in str(info.value)
+    ok = load_case(write(tmp_path, edit(text, "structure.sections", "edge_inertia = [0.3, 0.25, 0.2]")))
+    from twbgen.modal import modes
+    assert modes(ok).frequencies_hz[0] > 0
+    flap_torsion = edit(text, "structure", 'dofs = "flap-torsion"')
+    assert load_case(write(tmp_path, flap_torsion)).structure.sections.edge_inertia is None

@@ -740,6 +740,16 @@ def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None
                 key = next(k for k in given if k.startswith(sec + "."))
                 c.fail(key, "given, but structure.kind = 'sections' (give the [structure.sections] tables)")
         sections = _build_sections(c, given, base_dir)
+        if dofs == "all" and sections is not None and sections.cg_offset is not None:
+            # the axial motion of an offset mass centre: [mass, first_x; first_x, rot_xx]
+            # must be positive definite, rot_xx = edge_inertia
+            ei = sections.edge_inertia
+            for i, (e, m) in enumerate(zip(sections.cg_offset, sections.mass)):
+                if m * e * e > 0 and (ei is None or not m * e * e < ei[i]):
+                    have = "not given" if ei is None else f"{ei[i]:g}"
+                    c.fail("structure.sections.edge_inertia",
+                           f"entry {i}: must be > mass * cg_offset^2 = {m * e * e:g} with structure.dofs = "
+                           f"'all' (rotary inertia of the offset mass about the reference axis), got {have}")
 
     aero_vals = {SCHEMA[k].leaf: c.value(k) for k in _section_keys("aero")}
     aero = Aero(**aero_vals)
