@@ -20,10 +20,11 @@ section makes ``|v|^2`` and ``U_z^2 + V_z^2`` nonlinear in ``phi`` only
 through terms weighted by the section's first moments (``first_x``,
 ``first_y``) or by the rotation speed ``Omega``: for a non-rotating section
 whose mass centre lies on the reference axis (every box) the kinetic energy
-and the centrifugal potential are exactly quadratic
-(:func:`inertia_nonlinear_parts` checks this).  The reduced model here keeps
-the strain-energy nonlinearity only; mass-offset and rotating-blade inertia
-nonlinearities are *not* included (docs/nonlinear.md).
+and the centrifugal potential are exactly quadratic.  Otherwise their eps^3
+and eps^4 parts (:func:`graded_inertia_lagrangian`) give, by Lagrange's
+equations (:func:`inertia_forces`), the propeller moment, nonlinear Coriolis
+forces, a state-dependent mass and velocity-squared forces, tabulated by
+signature in :func:`inertia_force_terms` (docs/nonlinear.md section 1).
 """
 from __future__ import annotations
 
@@ -196,8 +197,9 @@ def graded_inertia_lagrangian():
     vel = (energy.rate(U) + Om * (R0Z + W), energy.rate(V), energy.rate(W) - Om * (Xc + U))
     T = _series_trig_inertia(sum(c**2 for c in vel) / 2)
     q, _ = energy.field_symbols()
-    Uz = sum(sp.diff(U, q[f][k]) * q[f][k + 1] for f in ("u0", "phi") for k in range(1))
-    Vz = sum(sp.diff(V, q[f][k]) * q[f][k + 1] for f in ("v0", "phi") for k in range(1))
+    # d/dz of the in-plane displacements (they depend on u0, v0, phi only)
+    Uz = sp.diff(U, q["u0"][0]) * q["u0"][1] + sp.diff(U, q["phi"][0]) * q["phi"][1]
+    Vz = sp.diff(V, q["v0"][0]) * q["v0"][1] + sp.diff(V, q["phi"][0]) * q["phi"][1]
     Vc = _series_trig_inertia(energy.cf * (Uz**2 + Vz**2) / 2)
     variables = energy.all_field_symbols()
     graded = _graded(sp.expand(T - Vc), variables, 6)
