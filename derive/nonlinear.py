@@ -38,10 +38,20 @@ EPS = sp.Symbol("epsilon", positive=True)
 ORDER = 4          # energy kept to eps^4: quadratic + cubic forces
 
 
-def _series_trig(expr):
-    """``sin(phi_0)``, ``cos(phi_0)`` by their Taylor polynomials to phi^3."""
+def _series_trig(expr, cos_quartic=False):
+    """``sin(phi_0)``, ``cos(phi_0)`` by their Taylor polynomials to phi^3
+    (``cos_quartic``: ``cos`` to phi^4).
+
+    In the strains sin and cos multiply displacement derivatives, so the
+    first omitted terms are of order >= 5.  In the inertia the section
+    positions multiply ``sin(phi)`` and ``1 - cos(phi)`` at order zero
+    (``U = u0 - Y sin(phi) - X (1 - cos(phi))``), so the phi^4 term of ``cos``
+    reaches the eps^4 energy: cut at phi^2, the propeller-moment energy
+    ``1/2 Omega^2 (I_xx cos^2 + I_yy sin^2)`` would get the quartic
+    coefficient of ``cos^2`` as 1/4 instead of 1/3."""
     ph = energy.field_symbols()[0]["phi"][0]
-    return expr.subs({sp.sin(ph): ph - ph**3 / 6, sp.cos(ph): 1 - ph**2 / 2})
+    cos = 1 - ph**2 / 2 + (ph**4 / 24 if cos_quartic else 0)
+    return expr.subs({sp.sin(ph): ph - ph**3 / 6, sp.cos(ph): cos})
 
 
 def strains_in_symbols(expanded=True):
@@ -158,18 +168,6 @@ INERTIA_SIGNATURES = ((2, 0, 0), (3, 0, 0), (1, 1, 0), (2, 1, 0), (0, 2, 0), (1,
 R0Z = sp.Symbol("R0z", real=True)     # R_0 + z, the hub offset plus span position
 
 
-def _series_trig_inertia(expr):
-    """``sin``, ``cos`` of the twist by their Taylor polynomials to phi^4.
-
-    Unlike the strains, the section positions multiply ``sin(phi)`` and
-    ``1 - cos(phi)`` at order zero (``U = u0 - Y sin(phi) - X (1 - cos(phi))``),
-    so the phi^4 term of ``cos`` reaches the eps^4 energy: with ``cos`` cut at
-    phi^2 the propeller-moment energy ``1/2 Omega^2 (I_xx cos^2 + I_yy sin^2)``
-    would get the quartic coefficient of ``cos^2`` as 1/4 instead of 1/3."""
-    ph = energy.field_symbols()[0]["phi"][0]
-    return expr.subs({sp.sin(ph): ph - ph**3 / 6, sp.cos(ph): 1 - ph**2 / 2 + ph**4 / 24})
-
-
 def section_displacements():
     """``(U, V, W)`` of a section point (2-1) and its position symbols."""
     Xc, Yc, Xw, Yw, om = energy._section_positions()
@@ -195,12 +193,12 @@ def graded_inertia_lagrangian():
     (U, V, W), (Xc, Yc) = section_displacements()
     Om = energy.Omega
     vel = (energy.rate(U) + Om * (R0Z + W), energy.rate(V), energy.rate(W) - Om * (Xc + U))
-    T = _series_trig_inertia(sum(c**2 for c in vel) / 2)
+    T = _series_trig(sum(c**2 for c in vel) / 2, cos_quartic=True)
     q, _ = energy.field_symbols()
     # d/dz of the in-plane displacements (they depend on u0, v0, phi only)
     Uz = sp.diff(U, q["u0"][0]) * q["u0"][1] + sp.diff(U, q["phi"][0]) * q["phi"][1]
     Vz = sp.diff(V, q["v0"][0]) * q["v0"][1] + sp.diff(V, q["phi"][0]) * q["phi"][1]
-    Vc = _series_trig_inertia(energy.cf * (Uz**2 + Vz**2) / 2)
+    Vc = _series_trig(energy.cf * (Uz**2 + Vz**2) / 2, cos_quartic=True)
     variables = energy.all_field_symbols()
     graded = _graded(sp.expand(T - Vc), variables, 6)
     return {n: sp.expand(energy._integrate_over_section(graded[n])) for n in (3, 4)}

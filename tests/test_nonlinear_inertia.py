@@ -103,7 +103,8 @@ def test_inertia_forces_equal_point_mass_lagrange_equations():
     for key, F in exact.items():
         fn = sp.lambdify(allsyms, F, "numpy")
         samples = np.array([fn(*(e * state[s] for s in allsyms)) for e in eps])
-        coeff = np.fft.fft(samples) / K            # coeff[n]: eps^n part (eps^-n sign: fft uses e^-i)
+        # samples at eps_k = exp(+2 pi i k/K); fft's exp(-2 pi i k n/K) picks the eps^n part
+        coeff = np.fft.fft(samples) / K
         parts = {n: coeff[n].real for n in (2, 3)}
         if key not in symbols:
             assert abs(parts[2]) < 1e-12 and abs(parts[3]) < 1e-12, key
@@ -123,15 +124,6 @@ def test_inertia_forces_equal_point_mass_lagrange_equations():
             assert abs(ours[n] - parts[n]) < 1e-9 * max(1.0, abs(parts[n])), (key, n, ours[n], parts[n])
         checked += 1
     assert checked == len(symbols) >= 8
-
-
-def test_fft_sign_convention():
-    """``np.fft.fft`` of samples on ``exp(+2 pi i k / K)`` returns the
-    ``eps^n`` coefficient at index ``n`` (the check above relies on it)."""
-    K = 24
-    eps = np.exp(2j * np.pi * np.arange(K) / K)
-    c = np.fft.fft(3.0 * eps**2 - 5.0 * eps**3) / K
-    assert np.isclose(c[2], 3.0) and np.isclose(c[3], -5.0)
 
 
 def test_propeller_moment_closed_form():
@@ -180,6 +172,17 @@ def test_rotating_blade_linearizes_to_the_flutter_system(blade_case, aero):
     assert np.allclose(J, model.A, rtol=1e-6, atol=1e-6 * np.abs(model.A).max())
 
 
+def release(model, tip_flap, tip_twist_deg):
+    """At rest, ``tip_flap`` (m) in the mode with the largest tip flap plus
+    ``tip_twist_deg`` in the mode with the largest tip twist."""
+    x0 = np.zeros(model.size)
+    i = int(np.argmax(np.abs(model.obs[0])))
+    x0[i] = tip_flap / model.obs[0, i]
+    j = int(np.argmax(np.abs(model.obs[1])))
+    x0[j] += np.radians(tip_twist_deg) / model.obs[1, j]
+    return x0
+
+
 def jacobi_drift(model, x0, periods, dt=None, samples=400):
     period = 2 * np.pi / np.sqrt(model.omega2[0])
     sim = nl.simulate(model, periods * period, x0=x0, dt=dt, save_dt=periods * period / samples)
@@ -219,11 +222,7 @@ def test_rotating_blade_conserves_jacobi_integral(blade_case):
     case = blade_case.with_overrides({"aero.model": "none", "solver.modes": 4})
     model = nl.reduced_model(case)
     assert model.inertia_flags == 1
-    x0 = np.zeros(model.size)
-    i = int(np.argmax(np.abs(model.obs[0])))
-    x0[i] = 1.0 / model.obs[0, i]
-    j = int(np.argmax(np.abs(model.obs[1])))
-    x0[j] += np.radians(2.0) / model.obs[1, j]
+    x0 = release(model, 1.0, 2.0)
     drift, sim = jacobi_drift(model, x0, 100, dt=5e-4)
     assert drift < 1e-6
     # the run is nonlinear: cubic + quartic energy not negligible
@@ -264,11 +263,7 @@ def test_mass_offset_conserves_energy(omega, dofs):
     stiffened nonlinear modes, not the inertia terms)."""
     model = nl.reduced_model(offset_case(omega, dofs).with_overrides({"solver.modes": 5}))
     assert model.inertia_flags == 3
-    x0 = np.zeros(model.size)
-    i = int(np.argmax(np.abs(model.obs[0])))
-    x0[i] = 0.1 / model.obs[0, i]
-    j = int(np.argmax(np.abs(model.obs[1])))
-    x0[j] += np.radians(2.0) / model.obs[1, j]
+    x0 = release(model, 0.1, 2.0)
     t_end = 50 * 2 * np.pi / np.sqrt(model.omega2[0])
     drift, _ = jacobi_drift(model, x0, 50, dt=model.default_step(t_end) / 3)
     assert drift < 1e-6

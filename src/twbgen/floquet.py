@@ -162,8 +162,9 @@ def floquet(rhs, jac, x0, T, c, c0=0.0, refine=True, **kw):
 def symmetric_tensors(model):
     """Fully symmetric ``S2[i, r, s]``, ``S3[i, r, s, t]`` with
     ``f_i = S2[i] : eta eta + S3[i] : eta eta eta`` (from the folded Q, C)."""
-    Q, C = model.Q, model.C
-    S2 = 0.5 * (Q + Q.transpose(0, 2, 1))
+    from twbgen.nonlinear import symmetric_quadratic
+    C = model.C
+    S2 = symmetric_quadratic(model.Q)
     perms = ((0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0))
     S3 = sum(C.transpose((0,) + tuple(1 + np.array(p))) for p in perms) / 6.0
     return S2, S3
@@ -174,14 +175,14 @@ def model_functions(model):
     displacement-only forces; central differences of the RHS when the model
     carries velocity- or acceleration-dependent inertia, i.e. rotating blades
     and mass-centre offsets)."""
-    S2, S3 = symmetric_tensors(model)
-    m, A, Nf = model.m, model.A, model.Nf
     if model.inertia_flags:
         def fd_jac(x):
             h = 1e-7 * max(1.0, np.abs(x).max())
             return np.column_stack([(model.rhs(x + h * e) - model.rhs(x - h * e)) / (2 * h)
                                     for e in np.eye(x.size)])
         return model.rhs, fd_jac
+    S2, S3 = symmetric_tensors(model)
+    m, A, Nf = model.m, model.A, model.Nf
 
     def jac(x):
         eta = x[:m]

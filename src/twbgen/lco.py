@@ -128,7 +128,7 @@ def off_harmonic_power(p, peaks=PEAKS, half_width=3):
     worst = 0.0
     for k in top[1:]:
         harmonic = round(k / k0)
-        if harmonic >= 1 and abs(k - harmonic * k0) <= half_width * max(harmonic, 1):
+        if harmonic >= 1 and abs(k - harmonic * k0) <= half_width * harmonic:
             continue
         worst = max(worst, float(p[k] / p[k0]))
     return worst
@@ -152,11 +152,11 @@ def analysis_window(sim):
     pp = np.array([np.ptp(sim.tip_twist[p]) for p in parts])
     # mid-range, not mean: exact for a periodic signal whatever the segment
     # length (a mean over a non-integer number of cycles is off by ~pp/(2 pi n))
-    mean = np.array([(sim.tip_twist[p].max() + sim.tip_twist[p].min()) / 2 for p in parts])
+    mid = np.array([(sim.tip_twist[p].max() + sim.tip_twist[p].min()) / 2 for p in parts])
     ref = max(pp[-1], 1e-300)
 
     def differs(i, tol):
-        return abs(pp[i] - pp[-1]) > tol * ref or abs(mean[i] - mean[-1]) > tol * ref
+        return abs(pp[i] - pp[-1]) > tol * ref or abs(mid[i] - mid[-1]) > tol * ref
     k = 0
     while k < 8 and not differs(7 - k, TAIL_TOL):
         k += 1

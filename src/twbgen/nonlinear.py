@@ -31,6 +31,7 @@ finite, exceeds 1e150, or the tip twist leaves ``TWIST_LIMIT_DEG``.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -79,13 +80,16 @@ class ReducedModel:
     # nonlinear mass M1 eta, M2 eta eta (see ``inertia_tensors``)
     inertia: dict = field(default_factory=dict, repr=False)
 
-    @property
+    # cached: the adaptive integrator calls ``rhs`` thousands of times
+    # (construct variants with ``dataclasses.replace``, not from ``__dict__``)
+    @functools.cached_property
     def inertia_flags(self):
         """1: velocity terms present, 2: nonlinear mass present."""
         t = self.inertia
         flags = 1 if any(np.any(t.get(k, 0)) for k in ("G2", "G3", "P2", "P3")) else 0
         return flags | (2 if any(np.any(t.get(k, 0)) for k in ("M1", "M2")) else 0)
 
+    @functools.cached_property
     def _inertia_args(self):
         m = self.m
         t = self.inertia
@@ -109,7 +113,7 @@ class ReducedModel:
         x = np.ascontiguousarray(x, dtype=float)
         flags = self.inertia_flags
         if flags:
-            gen.rhs_inertia(x, self.A, self.Nf, self.Q, self.C, *self._inertia_args(), flags, out)
+            gen.rhs_inertia(x, self.A, self.Nf, self.Q, self.C, *self._inertia_args, flags, out)
         else:
             gen.rhs(x, self.A, self.Nf, self.Q, self.C, out)
         return out
@@ -168,27 +172,6 @@ def symbol_values(struct, shapes, symbols):
     return np.ascontiguousarray(P)
 
 
-def fold_quadratic(Qfull):
-    """``Q[i, r, s]`` (r <= s) from ``f_i = sum_{r,s} Qfull[i,r,s] eta_r eta_s``."""
-    Q = Qfull + Qfull.transpose(0, 2, 1)
-    m = Q.shape[1]
-    r = np.arange(m)
-    Q[:, r, r] /= 2.0
-    return Q * np.triu(np.ones((m, m)))[None]
-
-
-def fold_cubic(Cfull):
-    """``C[i, r, s, t]`` (r <= s <= t) from ``sum_{r,s,t} Cfull[i,r,s,t] eta_r eta_s eta_t``:
-    the sum over the orderings of (r, s, t)."""
-    S = sum(Cfull.transpose((0,) + tuple(1 + np.array(p)))
-            for p in ((0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)))
-    m = Cfull.shape[1]
-    r, s, t = np.meshgrid(np.arange(m), np.arange(m), np.arange(m), indexing="ij")
-    distinct = np.where((r == s) & (s == t), 1.0, np.where((r == s) | (s == t) | (r == t), 3.0, 6.0))
-    mask = (r <= s) & (s <= t)
-    return S * (distinct / 6.0 * mask)[None]
-
-
 def fold_groups(full, groups):
     """Fold ``full[i, ...]`` whose trailing axes form groups of identical
     factors (sizes ``groups``): each group's indices are summed over their
@@ -216,6 +199,16 @@ def fold_groups(full, groups):
             out = total * weight.reshape(shape)
         axis += g
     return out
+
+
+def fold_quadratic(Qfull):
+    """``Q[i, r, s]`` (r <= s) from ``f_i = sum_{r,s} Qfull[i,r,s] eta_r eta_s``."""
+    return fold_groups(Qfull, [2])
+
+
+def fold_cubic(Cfull):
+    """``C[i, r, s, t]`` (r <= s <= t) from ``sum_{r,s,t} Cfull[i,r,s,t] eta_r eta_s eta_t``."""
+    return fold_groups(Cfull, [3])
 
 
 # Inertia signatures of the generated tables -> reduced-model tensors.
@@ -424,7 +417,7 @@ def simulate(model, t_end, dt=None, x0=None, eta0=DEFAULT_ETA0, save_dt=None, me
         flags = model.inertia_flags
         if flags:
             out, states, saved, status, stop = gen.rk4_inertia(
-                x0, model.A, model.Nf, model.Q, model.C, *model._inertia_args(), flags, dt, steps, every,
+                x0, model.A, model.Nf, model.Q, model.C, *model._inertia_args, flags, dt, steps, every,
                 model.obs, 1, limit)
         else:
             out, states, saved, status, stop = gen.rk4(x0, model.A, model.Nf, model.Q, model.C, dt, steps,
