@@ -140,6 +140,26 @@ def point_factors(model):
     return inputs, factors, entries
 
 
+def speed_powers(model):
+    """Power of the flow speed ``U`` in each distinct coefficient (order of
+    :func:`tables`), ``-1`` where a coefficient is not a single power of U.
+
+    The strip loads are ``rho b^2 (...)`` (apparent mass), ``rho U b C (...)``
+    (circulatory damping, lag decay ``beta U cos(L) / b``) and ``rho U^2 b C
+    (...)`` (circulatory stiffness) (thesis 3-23..3-31, 4-49..4-51): every
+    coefficient is homogeneous in U, so an operator at speed U is the sum of
+    its parts at U = 1 times ``U^power`` (the runtime's speed-affine split of a
+    fixed wing and the strip polynomials of a rotating blade use this instead
+    of fitting the operators at several speeds)."""
+    coeffs, _products, _terms = tables(model)
+    U = aero.point_symbols(model)[aero.POINT_ARGS[model].index("U")]
+    powers = []
+    for e in coeffs:
+        degrees = {m[0] for m in sp.Poly(sp.expand(e), U).monoms()} if e.has(U) else {0}
+        powers.append(degrees.pop() if len(degrees) == 1 else -1)
+    return powers
+
+
 def _context(model):
     slots, _exprs, _syms = expressions(model)
     coeffs, products, terms = tables(model)
@@ -155,7 +175,7 @@ def _context(model):
                 slots=[dict(op=op, row_repr=repr(r), col_repr=repr(c)) for op, r, c in slots],
                 products=products, terms=terms, targets=tlist, first=first, extra=extra, operators=OUTPUT_NAMES,
                 lag_rows=LAG_ROWS, lag_cols=LAG_COLS,
-                lag_names=aero.lag_names(model), n_fields=len(aero.INDICIAL_FUNCTIONS),
+                speed_powers=speed_powers(model), lag_names=aero.lag_names(model), n_fields=len(aero.INDICIAL_FUNCTIONS),
                 n_le=aero.INDICIAL_LAGS + 2, n_poles=aero.INDICIAL_LAGS)
 
 

@@ -29,6 +29,8 @@ Table-driven (plain NumPy, no compilation):
   the slots add into, filled by the products ``FIRST[t]`` and ``EXTRA``;
 * ``assemble_terms(c, B, w, active, lag0, outs)``: the generic quadrature;
   ``shares_by_point``: the same, each point's contribution kept apart;
+  ``assemble_by_speed_power``: the same at U = 1, split by the power of U of
+  each term (``SPEED_POWER``);
 * ``coefficients_at_points(w, rho, b, U, a, C, sinL, cosL, A, lam)``: the distinct
   coefficients at the quadrature points (what the assembly feeds ``assemble_terms``).
 
@@ -564,6 +566,9 @@ WEIGHT = np.array([1.0, 1.0, -2.0, 1.0, 2.0, 1.0, 2.0, -2.0, -4.0, 1.0, 1.0, 1.0
 FACTOR = np.array([0, 1, 2, 1, 2, 3, 4, 4, 5, 6, 7, 8, 9, 9, 10, 11, 8, 9, 10, 11, 12, 13, 13, 14, 13, 14, 15, 16, 16, 17, 18, 19, 20, 21, 20, 21, 22, 23, 24, 25, 25, 26, 6, 6, 6, 6, 6, 6, 6, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 12, 13, 13, 14, 12, 13, 13, 14, 12, 13, 13, 14, 12, 13, 13, 14, 12, 13, 13, 14, 12, 13, 13, 14, 12, 13, 13, 14, 27, 28, 29, 30, 30, 30, 30, 30, 30, 30, ], dtype=np.int64)
 INPUT = np.array([2, 2, 20, 2, 11, 2, 11, 20, 29, 1, 2, 1, 2, 19, 2, 20, 1, 10, 2, 11, 1, 2, 10, 11, 19, 28, 2, 11, 20, 29, 1, 1, 1, 19, 1, 10, 1, 10, 1, 10, 19, 28, 3, 4, 5, 6, 7, 8, 9, 3, 21, 4, 22, 5, 23, 6, 24, 7, 25, 8, 26, 9, 27, 3, 12, 4, 13, 5, 14, 6, 15, 7, 16, 8, 17, 9, 18, 3, 12, 21, 30, 4, 13, 22, 31, 5, 14, 23, 32, 6, 15, 24, 33, 7, 16, 25, 34, 8, 17, 26, 35, 9, 18, 27, 36, 0, 0, 0, 37, 38, 39, 40, 41, 42, 43, ], dtype=np.int64)
 ENTRY_START = np.array([0, 1, 3, 5, 9, 10, 11, 14, 16, 18, 20, 26, 30, 31, 32, 34, 36, 38, 42, 43, 44, 45, 46, 47, 48, 49, 51, 53, 55, 57, 59, 61, 63, 65, 67, 69, 71, 73, 75, 77, 81, 85, 89, 93, 97, 101, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, ], dtype=np.int64)
+#: power of the flow speed U in each distinct coefficient (every one is
+#: homogeneous in U; ``-1`` would mark one that is not)
+SPEED_POWER = np.array([0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, ], dtype=np.int64)
 #: coefficient of each slot: an index into ``distinct_coefficients``
 SLOT_COEFFICIENT = PRODUCTS[TERMS[:, 3], 0]
 TABLES = _quadrature.TermTables(OPERATORS, PRODUCTS, TARGETS, FIRST, EXTRA, LAG_ROWS, LAG_COLS)
@@ -710,6 +715,14 @@ def assemble_terms(c, B, w, active, lag0, outs):
     product ``k`` (``c``: distinct coefficients at the points) into the blocks
     of its slots in ``outs`` (order ``OPERATORS``)."""
     _quadrature.assemble_terms(TABLES, c, B, w, active, lag0, outs)
+
+
+def assemble_by_speed_power(c, B, w, active, lag0, outs_by_power):
+    """:func:`assemble_terms` of the coefficients ``c`` evaluated at U = 1,
+    the terms of U^d into ``outs_by_power[d]`` (``None``: skipped), so that
+    the operators at a uniform speed U are ``sum_d U^d outs_by_power[d]``."""
+    _quadrature.assemble_terms_grouped(TABLES, c, B, w, active, lag0, SPEED_POWER[PRODUCTS[:, 0]],
+                                       outs_by_power)
 
 
 def shares_by_point(c, B, w, active, lag0, shapes):

@@ -9,6 +9,9 @@ tables (:class:`TermTables`), these functions do the sums.
 * ``assemble_terms(tables, c, B, w, active, lag0, outs)``: add
   ``sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]`` of every product
   into the blocks of its slots;
+* ``assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group)``:
+  the same with the products sorted into groups (e.g. by their power of the
+  flow speed), each group into its own outputs;
 * ``shares_by_point(tables, c, B, w, active, lag0, shapes)``: the same, each
   point's share kept apart (compact columns and values).
 """
@@ -56,15 +59,18 @@ def _scatter_index(tables, N, lag0, ncols):
     return tables.scatter_cache[key]
 
 
-def assemble_terms(tables, c, B, w, active, lag0, outs):
-    """Add ``sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]`` of every
-    product ``k`` (``c``: distinct coefficients at the points) into the blocks
-    of its slots in ``outs`` (order ``OPERATORS``)."""
-    N = B.shape[2]
+def _product_blocks(tables, c, B, w, active):
+    """``blocks[k, i, j] = sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]``
+    of every product ``k``."""
     wc = c[tables.products[:, 0]] * w
     wc[~tables.every_point] *= np.asarray(active, dtype=bool)
     left = B[tables.products[:, 1], 0] * wc[:, None, :]
-    blocks = np.matmul(left, B[tables.products[:, 2], tables.products[:, 3]].transpose(0, 2, 1))
+    return np.matmul(left, B[tables.products[:, 2], tables.products[:, 3]].transpose(0, 2, 1))
+
+
+def _scatter(tables, blocks, lag0, outs):
+    """Add the product blocks into the blocks of their slots in ``outs``."""
+    N = blocks.shape[1]
     summed = blocks[tables.first]
     for t, p in tables.extra:
         summed[t] += blocks[p]
@@ -78,6 +84,23 @@ def assemble_terms(tables, c, B, w, active, lag0, outs):
         lo, hi = tables.groups[k]
         flat = out.reshape(-1)
         flat[idx] += summed[lo:hi]     # distinct blocks: no index repeats
+
+
+def assemble_terms(tables, c, B, w, active, lag0, outs):
+    """Add ``sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]`` of every
+    product ``k`` (``c``: distinct coefficients at the points) into the blocks
+    of its slots in ``outs`` (order ``OPERATORS``)."""
+    _scatter(tables, _product_blocks(tables, c, B, w, active), lag0, outs)
+
+
+def assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group):
+    """:func:`assemble_terms` with the products sorted into groups: product
+    ``k``'s sum goes into ``outs_by_group[group[k]]`` (``None``: dropped),
+    the quadrature done once for all groups."""
+    blocks = _product_blocks(tables, c, B, w, active)
+    for g, outs in enumerate(outs_by_group):
+        if outs is not None:
+            _scatter(tables, np.where((group == g)[:, None, None], blocks, 0.0), lag0, outs)
 
 
 def shares_by_point(tables, c, B, w, active, lag0, shapes):

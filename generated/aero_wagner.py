@@ -28,6 +28,8 @@ Table-driven (plain NumPy, no compilation):
   the slots add into, filled by the products ``FIRST[t]`` and ``EXTRA``;
 * ``assemble_terms(c, B, w, active, lag0, outs)``: the generic quadrature;
   ``shares_by_point``: the same, each point's contribution kept apart;
+  ``assemble_by_speed_power``: the same at U = 1, split by the power of U of
+  each term (``SPEED_POWER``);
 * ``coefficients_at_points(w, rho, b, U, a, C, sinL, cosL)``: the distinct
   coefficients at the quadrature points (what the assembly feeds ``assemble_terms``).
 
@@ -200,6 +202,9 @@ WEIGHT = np.array([1.0, 1.0, 0.125, 1.0, 1.0, 0.5, 1.0, 0.5, 0.25, 0.125, 1.0, -
 FACTOR = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 3, 3, 7, 7, 16, 17, 18, 19, 20, 21, 21, ], dtype=np.int64)
 INPUT = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, ], dtype=np.int64)
 ENTRY_START = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, ], dtype=np.int64)
+#: power of the flow speed U in each distinct coefficient (every one is
+#: homogeneous in U; ``-1`` would mark one that is not)
+SPEED_POWER = np.array([0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 1, ], dtype=np.int64)
 #: coefficient of each slot: an index into ``distinct_coefficients``
 SLOT_COEFFICIENT = PRODUCTS[TERMS[:, 3], 0]
 TABLES = _quadrature.TermTables(OPERATORS, PRODUCTS, TARGETS, FIRST, EXTRA, LAG_ROWS, LAG_COLS)
@@ -342,6 +347,14 @@ def assemble_terms(c, B, w, active, lag0, outs):
     product ``k`` (``c``: distinct coefficients at the points) into the blocks
     of its slots in ``outs`` (order ``OPERATORS``)."""
     _quadrature.assemble_terms(TABLES, c, B, w, active, lag0, outs)
+
+
+def assemble_by_speed_power(c, B, w, active, lag0, outs_by_power):
+    """:func:`assemble_terms` of the coefficients ``c`` evaluated at U = 1,
+    the terms of U^d into ``outs_by_power[d]`` (``None``: skipped), so that
+    the operators at a uniform speed U are ``sum_d U^d outs_by_power[d]``."""
+    _quadrature.assemble_terms_grouped(TABLES, c, B, w, active, lag0, SPEED_POWER[PRODUCTS[:, 0]],
+                                       outs_by_power)
 
 
 def shares_by_point(c, B, w, active, lag0, shapes):

@@ -18,10 +18,10 @@ Speed-affine split (fixed wing, Wagner strips): the strip loads are
 strips, 3-29).  The left-hand side ``diag(I, Ms + Ma, E)`` of the first-order
 form (``AeroOperators.state_matrix``) is then independent of U and its
 right-hand side quadratic in U, so ``A(U) = A0 + s A1 + s^2 A2``, ``s = U / U_ref``,
-exactly.  The three pieces come from the operators at ``U = 0, +U_ref, -U_ref``
-(central differences are exact for a quadratic) and the split is verified
-against a direct evaluation at ``2 U_ref`` when the model is prepared; if a
-kernel ever stops being quadratic in U the direct route is used.
+exactly.  The three pieces come from the operators' parts by power of U
+(:func:`twbgen.aero.operators.wagner_by_speed_power`: the generated kernel
+knows each term's power, ``SPEED_POWER``, from SymPy), one quadrature; the
+tests compare them with the direct assembly.
 
 ``model = AeroelasticModel(case, vary="speed")`` then ``model.system(value)``
 returns the :class:`~twbgen.aeroelastic.AeroelasticSystem` at ``vary = value``;
@@ -43,12 +43,7 @@ from twbgen.aero import operators as aero_ops
 from twbgen.aeroelastic import ROUTES, AeroelasticSystem, is_rotating, offsets_at, structural_modes
 from twbgen.case import VARY_KEYS
 from twbgen.errors import CaseError, NumericalError
-from twbgen.structure import structural_model
-
-# Relative tolerance of the check of the speed-affine split against a direct
-# evaluation (round-off of the central differences is ~1e-15).
-AFFINE_CHECK_RTOL = 1e-9
-
+from twbgen.structure import assemble_structure, conditioning_hint, structural_inputs, structural_model
 
 def _lhs_rhs(ops, Ms, Cs, Ks):
     """Both sides of ``lhs x' = rhs x``
@@ -88,6 +83,17 @@ def _block_gram(ops):
     return np.array_equal(ops.E, np.kron(np.eye(nl // N), ops.E[:N, :N]))
 
 
+def _rest_and_spun(case):
+    """The structural models at 0 and 1 rad/s (what
+    :meth:`StructuralModel.at_omega` combines), from one set of the
+    rotor-speed independent inputs; equal to ``structural_model(case,
+    omega=0.0)`` and ``(case, omega=1.0)``."""
+    if case.structure.kind == "typical_section":
+        return structural_model(case, omega=0.0), structural_model(case, omega=1.0)
+    inputs = structural_inputs(case, rotating=True)
+    return assemble_structure(inputs, 0.0), assemble_structure(inputs, 1.0)
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -108,8 +114,7 @@ class AeroelasticModel:
         self.base = {"speed": float(op.speed), "omega": float(op.omega), "inflow": float(op.inflow)}
         if vary == "omega":
             self.fixed = None
-            self.at_rest = structural_model(case, omega=0.0)
-            self.spun = structural_model(case, omega=1.0)
+            self.at_rest, self.spun = _rest_and_spun(case)
             ref = self.at_rest
         else:
             self.fixed = structural_model(case)
@@ -141,7 +146,7 @@ class AeroelasticModel:
             self.projected = tuple(self.shapes.T @ X @ self.shapes
                                    for X in (self.fixed.M, self.fixed.G, self.fixed.K))
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
-        self._dK = self._slices = self._sygvx = None
+        self._dK = self._slices = self._standard = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
             self.affine = self._speed_affine(max(1.0, abs(self.base["speed"])))
@@ -206,56 +211,35 @@ class AeroelasticModel:
 
     def _strip_polynomials(self):
         """Per-strip pieces of the Wagner operators of a rotating blade:
-        the loads of strip p are ``T0_p + U_p T1_p + U_p^2 T2_p`` (see the
-        module docstring) and ``U_p^2 = inflow^2 + Omega^2 r_p^2``,
-        ``r_p = R0 + z_p``, so that
+        the loads of strip p are ``T0_p + U_p T1_p + U_p^2 T2_p`` (the
+        coefficients' powers of U, ``SPEED_POWER``) and ``U_p^2 = inflow^2 +
+        Omega^2 r_p^2``, ``r_p = R0 + z_p``, so that
 
             ops(Omega, inflow) = sum_p T0_p + sum_p U_p T1_p + inflow^2 sum_p T2_p + Omega^2 sum_p r_p^2 T2_p
 
         is one matrix-vector product in the strips plus fixed matrices.  The
-        sums come from the assembly at uniform ``U = 0, +u, -u`` (weights
-        ``w`` and ``w r^2``), the U-linear pieces from single-strip kernel
-        calls at ``+-u``; checked against the direct assembly at the case's operating point
-        (``None``, direct route, if they disagree)."""
+        sums are the operators' parts by power of U (weights ``w`` and
+        ``w r^2``), the U-linear pieces each strip's share of the U^1 part."""
         aero = self.case.aero
         P = self.z.size
+        r = self.case.operating.hub_radius + self.z
+        part0, part2 = self._wagner_parts(powers=(0, 2))
+        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,))
+
+        def flat(ops):
+            return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
+        from twbgen_generated import aero_wagner
+        B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
+        shapes = [getattr(part0, k).shape for k in self._OPERATORS]
         zeros = np.zeros(P)
         cl = lift_slope_mod.strip_lift_slopes(aero.lift_slope, zeros, zeros.astype(bool), self.aspect_ratio,
                                               self.sweep)
-        r = self.case.operating.hub_radius + self.z
-        u = max(1.0, float(np.max(self.flow(**self.base)[0])))
-
-        def full(U, w):
-            """All strips at the uniform speed U with weights w."""
-            ops = aero_ops.assemble("wagner", self.basis_kind, self.N, self.length, self.z, w, self.b_q,
-                                    U, U / aero.speed_of_sound, self.a_q, cl, sweep=self.sweep,
-                                    density=aero.density, mach_switch=aero.mach_switch, B=self.B_aero)
-            return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS]), ops
-        f0, template = full(0.0, self.w)
-        fp, fm = full(u, self.w)[0], full(-u, self.w)[0]
-        g0, gp, gm = (full(U, self.w * r * r)[0] for U in (0.0, u, -u))
-        # the U-linear part strip by strip: the kernel is linear in its term
-        # coefficients, so strip p's piece is its share of the assembly with
-        # the coefficients' central difference 0.5 (c(u) - c(-u)) / u
-        from twbgen_generated import aero_wagner
-        B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
-        shapes = [getattr(template, k).shape for k in self._OPERATORS]
-        sinL, cosL = math.sin(self.sweep), math.cos(self.sweep)
-        c_plus, c_minus = (aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.full(P, U_sign),
-                                                              self.a_q, cl, sinL, cosL) for U_sign in (u, -u))
-        used, T1 = aero_wagner.shares_by_point((0.5 / u) * (c_plus - c_minus), B3, self.w, np.ones(P, bool), 0,
-                                               shapes)
-        pieces = {"T0": f0, "T1": np.ascontiguousarray(T1), "used": used,
-                  "T2": (0.5 * (fp + fm) - f0) / (u * u), "T2r": (0.5 * (gp + gm) - g0) / (u * u),
-                  "shapes": shapes, "template": template}
-        U, mach = self.flow(**self.base)
-        direct = self.aero_at(U, mach, self.base)[0]
-        approx = self._strip_operators(pieces, self.base["omega"], self.base["inflow"], U)
-        for k in self._OPERATORS:
-            d, a = getattr(direct, k), getattr(approx, k)
-            if not np.allclose(a, d, rtol=AFFINE_CHECK_RTOL, atol=AFFINE_CHECK_RTOL * max(np.abs(d).max(), 1e-300)):
-                return None
-        return pieces
+        c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
+                                               math.sin(self.sweep), math.cos(self.sweep))
+        c[aero_wagner.SPEED_POWER != 1] = 0.0
+        used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
+        return {"T0": flat(part0), "T1": np.ascontiguousarray(T1), "used": used,
+                "T2": flat(part2), "T2r": flat(part2r), "shapes": shapes, "template": part0}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
@@ -292,7 +276,7 @@ class AeroelasticModel:
         struct = self.structure_at(point["omega"])
         shapes = self.shapes
         if self.route == "modal" and shapes is None:
-            shapes = structural_modes(struct, self.modes)[1]
+            shapes = self._rotating_modes([point["omega"]])[0]
         U, mach = self.flow(point["speed"], point["omega"], point["inflow"])
         if self.strips is not None:
             ops, comp = self._strip_operators(self.strips, point["omega"], point["inflow"], U), None
@@ -302,22 +286,34 @@ class AeroelasticModel:
         ops, (Ms, Gs, Ks), basis = self._reduce(ops, struct, shapes)
         return ops, (Ms, Gs, Ks), basis, struct, U, mach, comp
 
+    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS):
+        """The Wagner operators split by power of the flow speed
+        (:func:`twbgen.aero.operators.wagner_by_speed_power`) on the prepared
+        strips; lift slopes at M = 0, as on every Wagner strip (3-29)."""
+        aero = self.case.aero
+        zeros = np.zeros(self.z.size)
+        cl = lift_slope_mod.strip_lift_slopes(aero.lift_slope, zeros, zeros.astype(bool), self.aspect_ratio,
+                                              self.sweep)
+        return aero_ops.wagner_by_speed_power(self.basis_kind, self.N, self.length, self.z, self.w, self.b_q,
+                                              self.a_q, cl, sweep=self.sweep, density=aero.density,
+                                              B=self.B_aero, weights=weights, powers=powers)
+
     def _speed_affine(self, U_ref):
         """Pieces ``A0, A1, A2`` of ``A(U) = A0 + s A1 + s^2 A2``, ``s = U / U_ref``,
-        or ``None`` if the operators are not quadratic in U (checked)."""
-        sides = []
-        for speed in (0.0, U_ref, -U_ref):
-            ops, structural, *_ = self._direct(dict(self.base, speed=speed))
-            sides.append(_lhs_rhs(ops, *structural))
-        (l0, r0), (lp, rp), (lm, rm) = sides
-        if not (np.array_equal(l0, lp) and np.array_equal(l0, lm)):
-            return None      # the left-hand side depends on U: no affine split
-        pieces = [np.linalg.solve(l0, r) for r in (r0, 0.5 * (rp - rm), 0.5 * (rp + rm) - r0)]
-        check = pieces[0] + 2.0 * pieces[1] + 4.0 * pieces[2]
-        ops, structural, *_ = self._direct(dict(self.base, speed=2.0 * U_ref))
-        direct = ops.state_matrix(*structural)
-        if not np.allclose(check, direct, rtol=AFFINE_CHECK_RTOL, atol=AFFINE_CHECK_RTOL * np.abs(direct).max()):
-            return None
+        from the operators' parts by power of U (exact, one quadrature), or
+        ``None`` if the left-hand side of the pencil would depend on U."""
+        parts = [self._reduce(ops, self.fixed, self.shapes) for ops in self._wagner_parts()]
+        (ops0, structural, _), *higher = parts
+        lhs, rhs0 = _lhs_rhs(ops0, *structural)
+        n = structural[0].shape[0]
+        zero = np.zeros((n, n))
+        pieces = [np.linalg.solve(lhs, rhs0)]
+        for d, (ops, _, _) in enumerate(higher, start=1):
+            if np.any(ops.Ma) or np.any(ops.S2):
+                return None      # a U-dependent left-hand side: no affine split
+            rhs = _lhs_rhs(ops, zero, zero, zero)[1]
+            rhs[:n, n:2 * n] = 0.0       # the kinematic identity belongs to the U^0 part
+            pieces.append(U_ref ** d * np.linalg.solve(lhs, rhs))
         return U_ref, pieces
 
     # -- systems ------------------------------------------------------------------
@@ -334,20 +330,59 @@ class AeroelasticModel:
                 raise NumericalError("aeroelastic state matrix contains NaN or inf")
             return A
         if self.strips is not None and self.route == "modal" and points:
-            if self._blocks is None:
-                self.system_at(**points[0])          # decides the block form of the lag mass
-            if self._blocks:
-                return self._rotating_states(points)
+            return self._rotating_states(points)[0]
         return np.stack([self.system_at(**p).A for p in points])
 
+    def _rotating_modes(self, omegas):
+        """The first ``modes`` mass-normalised modes of the blade at each rotor
+        speed, ``shapes[point, :, mode]``.  ``M`` does not depend on Omega and
+        ``K = K0 + Omega^2 dK`` (:meth:`StructuralModel.at_omega`), so the
+        generalized problem is reduced to standard form once, ``C(Omega) =
+        L^-1 K L^-T`` with ``M = L L^T``, and all rotor speeds are solved by
+        one stacked symmetric eigen-solve, ``Phi = L^-T Y``.  An eigenvector's
+        sign is arbitrary; each mode's is set against the modes at rest (its
+        largest component in them positive), so that the modal coordinates of
+        neighbouring rotor speeds correlate (the tracking compares them)."""
+        if self._standard is None:
+            M, K0 = self.at_rest.M, self.at_rest.K
+            try:
+                L = np.linalg.cholesky(M)
+            except np.linalg.LinAlgError as exc:
+                raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
+                                     f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
+            Linv = sla.solve_triangular(L, np.eye(M.shape[0]), lower=True)
+            self._dK = self.spun.K - K0
+            C0, D = (Linv @ X @ Linv.T for X in (K0, self._dK))
+            m = min(self.modes, M.shape[0])
+            reference = np.linalg.eigh(C0)[1][:, :m]
+            reference *= np.where(reference[np.abs(reference).argmax(axis=0), np.arange(m)] < 0.0, -1.0, 1.0)
+            self._standard = (Linv.T, 0.5 * (C0 + C0.T), 0.5 * (D + D.T), reference, m)
+        LinvT, C0, D, reference, m = self._standard
+        om2 = np.asarray(omegas, dtype=float) ** 2
+        C = C0 + om2[:, None, None] * D
+        if not np.all(np.isfinite(C)):
+            raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
+        try:
+            w2, Y = np.linalg.eigh(C)
+        except np.linalg.LinAlgError as exc:
+            raise NumericalError(f"structural eigen-solver failed: {exc}") from exc
+        Y = Y[:, :, :m]
+        overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
+        pick = np.take_along_axis(overlap, np.abs(overlap).argmax(axis=1)[:, None, :], axis=1)[:, 0]
+        Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
+        return np.matmul(LinvT, Y)
+
     def _rotating_states(self, points):
-        """``A[point]`` along a rotor-speed or inflow sweep on the modal
-        route with the Wagner strip pieces: the operations of
-        :meth:`system_at` (:meth:`StructuralModel.at_omega`,
-        :func:`structural_modes`, :meth:`_strip_operators`, :meth:`_reduce`,
-        :func:`state_matrix`), all points at once where they are the same
-        per-point LAPACK/BLAS calls (stacked ``matmul`` and ``solve``; the
-        matrix-vector products of the strip speeds stay per point)."""
+        """``(A[point], shapes[point])``: state matrices and modal bases along
+        a rotor-speed or inflow sweep on the modal route with the Wagner strip
+        pieces (whose lag mass is block diagonal by construction): the
+        operations of :meth:`_strip_operators`, :meth:`_reduce` and
+        :func:`state_matrix` on the modes of :meth:`_rotating_modes`, all
+        points at once (stacked ``eigh``, ``matmul`` and ``solve``, the same
+        per-point LAPACK/BLAS calls as for one point, so that
+        :meth:`system_at` gives the same matrix bit for bit; the
+        matrix-vector products of the strip speeds stay per point for the
+        same reason)."""
         pieces = self.strips
         k = len(points)
         omegas = [p["omega"] for p in points]
@@ -356,35 +391,13 @@ class AeroelasticModel:
             shapes = np.broadcast_to(self.shapes, (k,) + self.shapes.shape)
             Ms, Gs, Ks = (np.broadcast_to(X, (k,) + X.shape) for X in self.projected)
         else:
-            M = self.at_rest.M
-            if self._dK is None:
-                self._dK = self.spun.K - self.at_rest.K
-            m = min(self.modes, M.shape[0])
-            shapes = np.empty((k, M.shape[0], m))
-            Ms, Gs, Ks = [], [], []
-            if self._sygvx is None:
-                # the LAPACK driver and workspace scipy.linalg.eigh(K, M,
-                # subset_by_index=...) uses (structural_modes), looked up once
-                from scipy.linalg.lapack import _compute_lwork, get_lapack_funcs
-                drv, drv_lwork = get_lapack_funcs(("sygvx", "sygvx_lwork"), [M, M])
-                self._sygvx = (drv, _compute_lwork(drv_lwork, M.shape[0], uplo="L"))
-            drv, lwork = self._sygvx
-            for j, omega in enumerate(omegas):
-                K = self.at_rest.K + omega**2 * self._dK
-                _, v, found, *_, info = drv(a=K, b=M, overwrite_a=False, overwrite_b=False, itype=1,
-                                            range="I", il=1, iu=m, uplo="L", jobz="V", lwork=lwork)
-                if info != 0 or found != m:
-                    self.system_at(**points[j])          # the same failure, with its message
-                    raise NumericalError(f"structural eigen-solver failed at omega = {omega:g} (info {info})")
-                # the projections on the driver's own (Fortran-ordered) array,
-                # as structural_modes returns it: the memory layout decides
-                # the BLAS kernel and so the round-off
-                phi = v[:, :m]
-                shapes[j] = phi
-                Ms.append(phi.T @ M @ phi)
-                Gs.append(phi.T @ (omega * self.spun.G) @ phi)
-                Ks.append(phi.T @ K @ phi)
-            Ms, Gs, Ks = np.stack(Ms), np.stack(Gs), np.stack(Ks)
+            shapes = self._rotating_modes(omegas)
+            om = np.asarray(omegas, dtype=float)[:, None, None]
+            PT = shapes.transpose(0, 2, 1)
+            Ms = np.matmul(np.matmul(PT, self.at_rest.M), shapes)
+            Gs = om * np.matmul(np.matmul(PT, self.spun.G), shapes)
+            Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
+                + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
         flat = np.empty((k, pieces["T0"].size))
         hub = self.case.operating.hub_radius
         for j, (omega, inflow) in enumerate(zip(omegas, inflows)):
@@ -401,16 +414,17 @@ class AeroelasticModel:
         # state_matrix, stacked
         n, nl, N = P.shape[2], Lam.shape[1], self.N
         Mt, Ct, Kt = Ms + Ma, Gs + Ca, Ks + Ka
-        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(Mt, self._E))
+        E = self._gram_E(pieces["template"])
+        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(Mt, E))
         A[:, :n, n:2 * n] = np.eye(n)
         A[:, n:2 * n] = np.linalg.solve(Mt, np.concatenate([-Kt, -Ct, Ga], axis=2))
         if nl:
             rest = np.concatenate([S0, S1, -Lam], axis=2) + np.matmul(S2, A[:, n:2 * n])
-            gram = self._E[:N, :N]
+            gram = E[:N, :N]
             A[:, 2 * n:] = np.linalg.solve(gram, rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
-        return A
+        return A, shapes
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
@@ -438,7 +452,15 @@ class AeroelasticModel:
         point = {"speed": self.base["speed"] if speed is None else float(speed),
                  "omega": self.base["omega"] if omega is None else float(omega),
                  "inflow": self.base["inflow"] if inflow is None else float(inflow)}
-        if self.affine is not None and point["omega"] == self.base["omega"]:
+        if self.strips is not None and self.route == "modal":
+            # the operations of state_matrices, so that both give the same matrices bit for bit
+            A, shapes = self._rotating_states([point])
+            A, basis = A[0], shapes[0]
+            n = basis.shape[1]
+            U, mach = self.flow(point["speed"], point["omega"], point["inflow"])
+            comp = np.zeros(self.z.size, bool)
+            struct = self.structure_at(point["omega"])
+        elif self.affine is not None and point["omega"] == self.base["omega"]:
             U_ref, (A0, A1, A2) = self.affine
             s = point["speed"] / U_ref
             A = A0 + s * A1 + (s * s) * A2

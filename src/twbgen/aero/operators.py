@@ -235,6 +235,57 @@ def _zero_operators(N, lag_fields):
             np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, nl)))
 
 
+def _field_basis(B, basis_kind, N, z_q, length):
+    """``B[f, d, k, p]`` for f = v0, phi, lag fields and d = 0, 1 from the
+    forms :func:`assemble` accepts (see there)."""
+    if B is None:
+        B = basis_values(basis_kind, N, z_q, length, derivatives=1)
+    B = np.asarray(B, dtype=float)
+    if B.ndim == 3:
+        B = np.stack([B[:2]] * 3)
+    elif B.shape[0] == 2:
+        B = np.stack([B[0, :2], B[1, :2], B[1, :2]])
+    return np.ascontiguousarray(B[:, :2])
+
+
+#: powers of the flow speed in the Wagner strip loads (``SPEED_POWER``)
+SPEED_POWERS = (0, 1, 2)
+
+
+def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_q, sweep=0.0,
+                          density=1.225, B=None, weights=None, powers=SPEED_POWERS):
+    """The Wagner operators split by the power of the flow speed: ``parts[d]``
+    such that the operators of :func:`assemble` (``model = "wagner"``) at a
+    speed ``U`` uniform over the strips are ``sum_d U^d parts[d]``, exactly.
+
+    Every term coefficient is homogeneous in U (``SPEED_POWER`` of the
+    generated kernel, from SymPy: apparent mass ``U^0``, circulatory damping
+    and lag decay ``U^1``, circulatory stiffness ``U^2``; thesis 3-23..3-31,
+    4-49..4-51), so the parts are the kernel's sums at ``U = 1`` sorted by
+    power, from one quadrature.  ``weights`` (default ``w_q``) replaces the
+    quadrature weights of the sums (``w r^2``: the ``Omega^2 r^2`` part of a
+    rotating blade's ``U^2``); ``E`` keeps the Gram matrices of ``w_q``.
+    ``powers``: the parts returned (in that order)."""
+    from twbgen_generated import aero_wagner
+    z_q = np.asarray(z_q, dtype=float)
+    npts = z_q.size
+    arr = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (npts,)))
+    w_q, b_q, a_q, cl_q = map(arr, (w_q, b_q, a_q, lift_slope_q))
+    w_sum = w_q if weights is None else arr(weights)
+    B = _field_basis(B, basis_kind, N, z_q, length)
+    N = B.shape[2]
+    sinL, cosL = math.sin(sweep), math.cos(sweep)
+    c = aero_wagner.coefficients_at_points(w_sum, density, b_q, np.ones(npts), a_q, cl_q, sinL, cosL)
+    outs = {d: _zero_operators(N, len(aero_wagner.LAGS)) for d in powers}
+    aero_wagner.assemble_by_speed_power(c, B, w_sum, np.ones(npts, bool), 0,
+                                        [outs.get(d) for d in range(max(SPEED_POWERS) + 1)])
+    gram = (B[2, 0] * w_q) @ B[2, 0].T
+    E = np.kron(np.eye(len(aero_wagner.LAGS)), gram)
+    names = tuple(f"wagner.{n}" for n in aero_wagner.LAGS)
+    comp = np.zeros(npts, bool)
+    return [AeroOperators(N, names, *outs[d][:4], E, outs[d][7], *outs[d][4:7], comp) for d in powers]
+
+
 def assemble(model, basis_kind, N, length, z_q, w_q, b_q, U_q, mach_q, a_q, lift_slope_q,
              sweep=0.0, density=1.225, mach_switch=0.3, B=None, compressible=None,
              indicial_functions="thesis"):
@@ -262,14 +313,7 @@ def assemble(model, basis_kind, N, length, z_q, w_q, b_q, U_q, mach_q, a_q, lift
     npts = z_q.size
     arr = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (npts,)))
     w_q, b_q, U_q, mach_q, a_q, cl_q = map(arr, (w_q, b_q, U_q, mach_q, a_q, lift_slope_q))
-    if B is None:
-        B = basis_values(basis_kind, N, z_q, length, derivatives=1)
-    B = np.asarray(B, dtype=float)
-    if B.ndim == 3:
-        B = np.stack([B[:2]] * 3)
-    elif B.shape[0] == 2:
-        B = np.stack([B[0, :2], B[1, :2], B[1, :2]])
-    B = np.ascontiguousarray(B[:, :2])
+    B = _field_basis(B, basis_kind, N, z_q, length)
     N = B.shape[2]
     used, comp = _models_at_points(model, npts, mach_q, mach_switch, compressible)
     if indicial_functions not in INDICIAL_FUNCTIONS:
