@@ -117,20 +117,25 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     right = B[tables.products[:, 2], tables.products[:, 3]]
     index = _scatter_index(tables, N, int(lag0), tuple(int(shape[1]) for shape in shapes))
     offsets = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    columns, values = [], []
+    # the blocks listed first, then summed in place in one output array (no
+    # per-block arrays: they would be fresh pages of memory at every call)
+    columns, filled = [], []
     for k in range(len(shapes)):
         if index[k] is None:
             continue
         lo, hi = tables.groups[k]
         for t in range(lo, hi):
             products = [q for q in tables.contributions[t] if live[q]]
-            if not products:
-                continue
-            block = np.zeros((P, N, N))
-            for q in products:
-                block += left[q].T[:, :, None] * right[q].T[:, None, :]
-            columns.append(offsets[k] + index[k][t - lo].ravel())
-            values.append(block.reshape(P, N * N))
+            if products:
+                columns.append(offsets[k] + index[k][t - lo].ravel())
+                filled.append(products)
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
-    return np.concatenate(columns), np.concatenate(values, axis=1)
+    values = np.zeros((P, len(filled), N, N))
+    outer = np.empty((P, N, N))
+    for n, products in enumerate(filled):
+        block = values[:, n]
+        for q in products:
+            np.multiply(left[q].T[:, :, None], right[q].T[:, None, :], out=outer)
+            block += outer
+    return np.concatenate(columns), values.reshape(P, len(filled) * N * N)

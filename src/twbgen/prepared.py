@@ -398,13 +398,12 @@ class AeroelasticModel:
             Gs = om * np.matmul(np.matmul(PT, self.spun.G), shapes)
             Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
                 + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
-        flat = np.empty((k, pieces["T0"].size))
-        hub = self.case.operating.hub_radius
-        for j, (omega, inflow) in enumerate(zip(omegas, inflows)):
-            U = aero_ops.relative_speed(self.z, inflow=inflow, omega=omega, hub_radius=hub)
-            row = pieces["T0"] + inflow * inflow * pieces["T2"] + omega * omega * pieces["T2r"]
-            row[pieces["used"]] += U @ pieces["T1"]
-            flat[j] = row
+        om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
+        flat = pieces["T0"] + (in_ * in_) * pieces["T2"] + (om_ * om_) * pieces["T2r"]
+        U = np.sqrt(in_ ** 2 + (om_ * (self.case.operating.hub_radius + self.z)) ** 2)    # relative_speed
+        T1, used = pieces["T1"], pieces["used"]
+        for j in range(k):
+            flat[j, used] += U[j] @ T1
         Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
                                            for a, b, shape in self._strip_slices(pieces))
         P = shapes[:, self._aero_rows]
@@ -420,11 +419,16 @@ class AeroelasticModel:
         A[:, n:2 * n] = np.linalg.solve(Mt, np.concatenate([-Kt, -Ct, Ga], axis=2))
         if nl:
             rest = np.concatenate([S0, S1, -Lam], axis=2) + np.matmul(S2, A[:, n:2 * n])
-            gram = E[:N, :N]
-            A[:, 2 * n:] = np.linalg.solve(gram, rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
+            A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
+
+    def _gram_inverse(self, E):
+        """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
+        if not hasattr(self, "_gram_inv"):
+            self._gram_inv = np.linalg.inv(E[:self.N, :self.N])
+        return self._gram_inv
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""

@@ -347,6 +347,18 @@ def section_properties(case, z):
     return tabulated_sections(case, z)
 
 
+def section_mass(case, z):
+    """Mass per unit length at ``z``: the mass column of
+    :func:`section_properties` (a scalar, unchanged by the twist rotation),
+    interpolated directly for plain ``sections`` tables instead of building
+    every section there (the centrifugal tension integrates it at eight
+    points per interval)."""
+    s = case.structure.sections
+    if case.structure.kind == "sections" and s is not None and s.stiffness_6x6 is None:
+        return np.interp(z / case.structure.length, s.stations, s.mass)
+    return section_properties(case, z)[1][:, _I["mass"]]
+
+
 @dataclass(frozen=True)
 class StructuralInputs:
     """What the structural assembly needs that does not depend on the rotor
@@ -388,7 +400,7 @@ def structural_inputs(case, trial_functions=None, basis=None, quadrature_points=
     a, inertia = section_properties(case, z)
 
     def mass_at(r):
-        return section_properties(case, r)[1][:, _I["mass"]]
+        return section_mass(case, r)
     tension = mass = None
     if rotating:
         tension, mass = tension_per_omega2(z, mass_at, case.operating.hub_radius, L), mass_at(z)
