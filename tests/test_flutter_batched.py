@@ -32,7 +32,12 @@ def test_stacked_state_matrices_equal_one_system_per_point(name, vary, rng, poin
     values = np.linspace(*rng, points)
     stacked = sweep.matrices(values)
     single = np.stack([sweep.model.system(v).A for v in values])
-    assert np.array_equal(stacked, single)
+    if sweep.model.strips is None or sweep.model.affine is not None:
+        assert np.array_equal(stacked, single)
+    else:
+        # rotating strips: the strip speeds of all points go through one
+        # matrix product, a single point through BLAS's matrix-vector kernel
+        assert np.abs(stacked - single).max() <= 1e-13 * np.abs(single).max()
 
 
 def _point_by_point(case, vary, rng, points):
@@ -63,8 +68,14 @@ def test_batched_tracking_equals_point_by_point(name, vary, rng, points):
     expected, labels = _point_by_point(case, vary, rng, points)
     result = fl.flutter(case, vary, rng, points)
     assert result.branch_labels == labels
-    assert np.array_equal(np.asarray(result.growth_rates), expected.real)
-    assert np.array_equal(np.asarray(result.frequencies_hz), np.abs(expected.imag) / (2 * math.pi))
+    if vary == "speed":      # the same matrices bit for bit: the same eigenvalues
+        assert np.array_equal(np.asarray(result.growth_rates), expected.real)
+        assert np.array_equal(np.asarray(result.frequencies_hz), np.abs(expected.imag) / (2 * math.pi))
+    else:                    # matrices equal to round-off (see above): the same branches
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(result.growth_rates, expected.real, rtol=0, atol=1e-11 * scale)
+        np.testing.assert_allclose(np.asarray(result.frequencies_hz) * 2 * math.pi, np.abs(expected.imag),
+                                   rtol=0, atol=1e-11 * scale)
 
 
 def test_refinement_reuses_grid_and_brent_solves():

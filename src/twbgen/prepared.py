@@ -238,8 +238,10 @@ class AeroelasticModel:
                                                math.sin(self.sweep), math.cos(self.sweep))
         c[aero_wagner.SPEED_POWER != 1] = 0.0
         used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
-        return {"T0": flat(part0), "T1": np.ascontiguousarray(T1), "used": used,
-                "T2": flat(part2), "T2r": flat(part2r), "shapes": shapes, "template": part0}
+        T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
+        return {"T0": T0, "T1": np.ascontiguousarray(T1), "used": used, "T2": T2, "T2r": T2r,
+                "nonzero": (np.flatnonzero(T0), np.flatnonzero((T2 != 0.0) | (T2r != 0.0))),
+                "shapes": shapes, "template": part0}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
@@ -379,10 +381,10 @@ class AeroelasticModel:
         operations of :meth:`_strip_operators`, :meth:`_reduce` and
         :func:`state_matrix` on the modes of :meth:`_rotating_modes`, all
         points at once (stacked ``eigh``, ``matmul`` and ``solve``, the same
-        per-point LAPACK/BLAS calls as for one point, so that
-        :meth:`system_at` gives the same matrix bit for bit; the
-        matrix-vector products of the strip speeds stay per point for the
-        same reason)."""
+        per-point LAPACK/BLAS calls as for one point; the strip speeds of
+        all points in one matrix product, whose rows may differ from a
+        single point's by round-off: BLAS forwards a one-row product to its
+        matrix-vector kernel)."""
         pieces = self.strips
         k = len(points)
         omegas = [p["omega"] for p in points]
@@ -399,11 +401,15 @@ class AeroelasticModel:
             Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
                 + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
         om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
-        flat = pieces["T0"] + (in_ * in_) * pieces["T2"] + (om_ * om_) * pieces["T2r"]
+        # the polynomial parts only on the entries they fill (the operators
+        # are mostly zero there), into one buffer kept between calls: fresh
+        # arrays of this size cost more in page faults than in arithmetic
+        flat = self._flat_buffer(k, pieces["T0"].size)
+        nz0, nz2 = pieces["nonzero"]
+        flat[:, nz0] = pieces["T0"][nz0]
+        flat[:, nz2] += (in_ * in_) * pieces["T2"][nz2] + (om_ * om_) * pieces["T2r"][nz2]
         U = np.sqrt(in_ ** 2 + (om_ * (self.case.operating.hub_radius + self.z)) ** 2)    # relative_speed
-        T1, used = pieces["T1"], pieces["used"]
-        for j in range(k):
-            flat[j, used] += U[j] @ T1
+        flat[:, pieces["used"]] += U @ pieces["T1"]
         Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
                                            for a, b, shape in self._strip_slices(pieces))
         P = shapes[:, self._aero_rows]
@@ -423,6 +429,16 @@ class AeroelasticModel:
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
+
+    def _flat_buffer(self, k, size):
+        """A zeroed ``(k, size)`` array for :meth:`_rotating_states`, reused
+        between calls (nothing it holds outlives the call)."""
+        buf = getattr(self, "_flat", None)
+        if buf is None or buf.shape[1] != size or buf.shape[0] < k:
+            buf = self._flat = np.zeros((max(k, 1), size))
+        view = buf[:k]
+        view.fill(0.0)
+        return view
 
     def _gram_inverse(self, E):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
