@@ -71,21 +71,20 @@ def _solve(M, G, K, hint=""):
 
 
 def energy_fractions(model, vec):
-    blocks = {}           # per group: its unknowns and mass block (the same for every mode)
+    """Per mode (column of ``vec``), each group's share of the kinetic energy
+    ``x^H M_g x`` (groups ``GROUPS``, mass blocks of their unknowns; negative
+    shares, from coupling blocks left out, count as zero)."""
+    shares = {}
     for g, names in GROUPS.items():
         idx = np.concatenate([np.arange(model.M.shape[0])[model.field_slice(f)]
                               for f in names if f in model.fields] or [np.array([], int)])
         if idx.size:
-            blocks[g] = (idx, model.M[np.ix_(idx, idx)])
+            xs = vec[idx]
+            shares[g] = np.maximum(np.real(np.sum(np.conj(xs) * (model.M[np.ix_(idx, idx)] @ xs), axis=0)), 0.0)
     out = []
     for k in range(vec.shape[1]):
-        x = vec[:, k]
-        shares = {}
-        for g, (idx, Mg) in blocks.items():
-            xs = x[idx]
-            shares[g] = float(np.real(np.conj(xs) @ Mg @ xs))
-        total = sum(max(v, 0.0) for v in shares.values()) or 1.0
-        out.append({g: max(v, 0.0) / total for g, v in shares.items()})
+        total = sum(float(v[k]) for v in shares.values()) or 1.0
+        out.append({g: float(v[k]) / total for g, v in shares.items()})
     return out
 
 

@@ -309,14 +309,16 @@ class AeroelasticModel:
         lhs, rhs0 = _lhs_rhs(ops0, *structural)
         n = structural[0].shape[0]
         zero = np.zeros((n, n))
-        pieces = [np.linalg.solve(lhs, rhs0)]
+        sides = [rhs0]
         for d, (ops, _, _) in enumerate(higher, start=1):
             if np.any(ops.Ma) or np.any(ops.S2):
                 return None      # a U-dependent left-hand side: no affine split
             rhs = _lhs_rhs(ops, zero, zero, zero)[1]
             rhs[:n, n:2 * n] = 0.0       # the kinematic identity belongs to the U^0 part
-            pieces.append(U_ref ** d * np.linalg.solve(lhs, rhs))
-        return U_ref, pieces
+            sides.append(U_ref ** d * rhs)
+        size = rhs0.shape[1]
+        pieces = np.linalg.solve(lhs, np.hstack(sides))         # one factorization for the three
+        return U_ref, [np.ascontiguousarray(pieces[:, d * size:(d + 1) * size]) for d in range(len(sides))]
 
     # -- systems ------------------------------------------------------------------
     def state_matrices(self, values):
