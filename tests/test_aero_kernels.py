@@ -166,3 +166,46 @@ def test_term_tables_rebuild_virtual_work(model):
                 for row, (f, dz), c in tabs[op] if row == j)
         assert sp.simplify(s - forcing) == 0
         assert [c for r, _c, c in tabs["Lam"] if r == j] == [pole]
+
+
+@pytest.mark.parametrize("model", ["wagner", "indicial"])
+def test_speed_powers_are_the_coefficients_scaling(model):
+    """``SPEED_POWER[k]`` (SymPy's degree in U) against the numbers: every
+    distinct coefficient scales as ``c(t U) = t^power c(U)``."""
+    kernel = KERNELS[model]
+    assert kernel.SPEED_POWER.shape == (kernel.ENTRY_START.size,) and set(kernel.SPEED_POWER) <= {0, 1, 2}
+    rng = np.random.default_rng(5)
+    args = random_point(model, rng)
+    iU = aero.POINT_ARGS[model].index("U")
+    flow = args[:7]
+    X = np.array([1.0] + args[7:])
+    c1 = kernel.distinct_coefficients(*flow, X)
+    scaled = list(flow)
+    scaled[iU] *= 3.0
+    c3 = kernel.distinct_coefficients(*scaled, X)
+    np.testing.assert_allclose(c3, 3.0 ** kernel.SPEED_POWER * c1, rtol=1e-13, atol=1e-300)
+
+
+def test_wagner_parts_by_speed_power_sum_to_the_assembly():
+    """``wagner_by_speed_power``: sum_d U^d parts[d] is the assembly at a
+    uniform U (one quadrature at U = 1 instead of fits at several speeds), and
+    with the weights w r^2 the Omega^2 r^2 share of U^2 on a rotating blade."""
+    from twbgen.aero import operators as ao
+    z = np.linspace(0.1, 9.9, 40)
+    w = np.full(40, 0.25)
+    b, a, cl = 0.5 + 0.02 * z, -0.2 + 0.01 * z, np.full(40, 6.0)
+    parts = ao.wagner_by_speed_power("legendre", 5, 10.0, z, w, b, a, cl, sweep=0.3, density=1.1)
+    for U in (7.0, 37.3, 250.0):
+        ref = ao.assemble("wagner", "legendre", 5, 10.0, z, w, b, U, np.zeros(40), a, cl, sweep=0.3, density=1.1)
+        for k in ("Ma", "Ca", "Ka", "G", "S2", "S1", "S0", "Lam"):
+            got = sum(U ** d * getattr(p, k) for d, p in enumerate(parts))
+            np.testing.assert_allclose(got, getattr(ref, k), rtol=1e-13, atol=1e-13 * np.abs(getattr(ref, k)).max())
+        np.testing.assert_array_equal(parts[0].E, ref.E)
+        assert parts[0].lag_names == ref.lag_names
+    # strips at different speeds: the U^2 part with weights w r^2 is the Omega^2 piece
+    r = 3.0 + z
+    (p2r,) = ao.wagner_by_speed_power("legendre", 5, 10.0, z, w, b, a, cl, sweep=0.3, density=1.1,
+                                      weights=w * r * r, powers=(2,))
+    omega = 1.7
+    U2 = ao.assemble("wagner", "legendre", 5, 10.0, z, w, b, omega * r, np.zeros(40), a, cl, sweep=0.3, density=1.1)
+    np.testing.assert_allclose(omega ** 2 * p2r.Ka, U2.Ka, rtol=1e-13, atol=1e-13 * np.abs(U2.Ka).max())

@@ -152,3 +152,40 @@ def test_section_kernels_on_arrays_equal_pointwise_calls():
     for p in range(3):
         ap, ip = gen.rotate_section(a[p], inertia[p], beta[p])
         assert np.array_equal(ar[p], ap) and np.array_equal(ir[p], ip)
+
+
+def test_rotating_modes_stacked_equal_the_generalized_eigenproblem():
+    """``_rotating_modes``: one Cholesky reduction and a stacked symmetric
+    eigen-solve give the modes of (K0 + Omega^2 dK, M) (scipy's generalized
+    solver as the reference), mass-normalised, with signs set against the
+    modes at rest (the largest overlap positive), at every rotor speed."""
+    import scipy.linalg as sla
+    case = twbgen.load_case(example_path("nrel5mw_flutter"))
+    model = AeroelasticModel(case, "omega")
+    omegas = np.linspace(0.0, 4.0, 9)
+    shapes = model._rotating_modes(omegas)
+    M, K0, dK = model.at_rest.M, model.at_rest.K, model.spun.K - model.at_rest.K
+    m = model.modes
+    rest = shapes[0]
+    for omega, phi in zip(omegas, shapes):
+        K = K0 + omega ** 2 * dK
+        w2, ref = sla.eigh(K, M, subset_by_index=[0, m - 1])
+        np.testing.assert_allclose(np.diag(phi.T @ K @ phi), w2, rtol=1e-10)
+        np.testing.assert_allclose(phi.T @ M @ phi, np.eye(m), atol=1e-10)
+        # the same modes as scipy's up to sign
+        np.testing.assert_allclose(np.abs(np.diag(ref.T @ M @ phi)), 1.0, rtol=1e-8)
+        overlap = rest.T @ M @ phi
+        assert np.all(overlap[np.abs(overlap).argmax(axis=0), np.arange(m)] > 0.0)
+    # the single-point path is the stacked one
+    assert np.array_equal(model._rotating_modes([2.5])[0], model._rotating_modes([1.0, 2.5])[1])
+
+
+def test_section_mass_equals_the_sections():
+    """The centrifugal tension's mass (``section_mass``, tables interpolated
+    directly) is the mass of the full sections, for each structure kind."""
+    from twbgen import structure as st
+    for name in ("nrel5mw_flutter", "table_4_8_blade_m75"):
+        case = twbgen.load_case(example_path(name))
+        z = np.linspace(0.0, case.structure.length, 57)
+        np.testing.assert_array_equal(st.section_mass(case, z),
+                                      st.section_properties(case, z)[1][:, st._I["mass"]])
