@@ -83,6 +83,12 @@ def _block_gram(ops):
     return np.array_equal(ops.E, np.kron(np.eye(nl // N), ops.E[:N, :N]))
 
 
+def _nonzero_range(mask):
+    """``(first, last + 1)`` of the true entries of ``mask`` (``(0, 0)`` if none)."""
+    hits = np.flatnonzero(mask)
+    return (int(hits[0]), int(hits[-1]) + 1) if hits.size else (0, 0)
+
+
 def _rest_and_spun(case):
     """The structural models at 0 and 1 rad/s (what
     :meth:`StructuralModel.at_omega` combines), from one set of the
@@ -239,15 +245,35 @@ class AeroelasticModel:
         c[aero_wagner.SPEED_POWER != 1] = 0.0
         used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
         T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
-        return {"T0": T0, "T1": np.ascontiguousarray(T1), "used": used, "T2": T2, "T2r": T2r,
-                "nonzero": (np.flatnonzero(T0), np.flatnonzero((T2 != 0.0) | (T2r != 0.0))),
-                "shapes": shapes, "template": part0}
+        # Lay the operators out so that each piece fills one contiguous range
+        # (apparent mass, then the U-linear operators, then the U^2 ones): the
+        # per-point sums are then dense slices, not scattered entries
+        starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
+        linear = np.zeros(T0.size, bool)
+        linear[used] = True
+        spans = [slice(a, b) for a, b in zip(starts[:-1], starts[1:])]
+        rank = [(bool(np.any(T0[sp])), bool(np.any(linear[sp])), bool(np.any(T2[sp]) or np.any(T2r[sp])))
+                for sp in spans]
+        order = sorted(range(len(spans)), key=lambda i: (not rank[i][0], not rank[i][1], rank[i][2]))
+        perm = np.concatenate([np.arange(spans[i].start, spans[i].stop) for i in order])
+        position = np.empty_like(perm)
+        position[perm] = np.arange(perm.size)         # where each entry of the kernel's layout goes
+        T0, T2, T2r, linear = T0[perm], T2[perm], T2r[perm], linear[perm]
+        lo1, hi1 = _nonzero_range(linear)
+        lo2, hi2 = _nonzero_range((T2 != 0.0) | (T2r != 0.0))
+        T1_dense = np.zeros((P, hi1 - lo1))
+        T1_dense[:, position[used] - lo1] = T1
+        return {"order": tuple(self._OPERATORS[i] for i in order), "shapes": [shapes[i] for i in order],
+                "T0": T0, "T1": T1_dense, "U_linear": slice(lo1, hi1),
+                "T2": T2[lo2:hi2].copy(), "T2r": T2r[lo2:hi2].copy(), "U_square": slice(lo2, hi2),
+                "template": part0}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
-        flat = pieces["T0"] + inflow * inflow * pieces["T2"] + omega * omega * pieces["T2r"]
-        flat[pieces["used"]] += U @ pieces["T1"]
-        values = {k: flat[a:b].reshape(shape) for k, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
+        flat = pieces["T0"].copy()
+        flat[pieces["U_square"]] += inflow * inflow * pieces["T2"] + omega * omega * pieces["T2r"]
+        flat[pieces["U_linear"]] += U @ pieces["T1"]
+        values = {k: flat[a:b].reshape(shape) for k, (a, b, shape) in zip(pieces["order"], self._strip_slices(pieces))}
         template = pieces["template"]
         E = self._gram_E(template)
         return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
@@ -407,13 +433,13 @@ class AeroelasticModel:
         # are mostly zero there), into one buffer kept between calls: fresh
         # arrays of this size cost more in page faults than in arithmetic
         flat = self._flat_buffer(k, pieces["T0"].size)
-        nz0, nz2 = pieces["nonzero"]
-        flat[:, nz0] = pieces["T0"][nz0]
-        flat[:, nz2] += (in_ * in_) * pieces["T2"][nz2] + (om_ * om_) * pieces["T2r"][nz2]
+        flat[:] = pieces["T0"]
+        flat[:, pieces["U_square"]] += (in_ * in_) * pieces["T2"] + (om_ * om_) * pieces["T2r"]
         U = np.sqrt(in_ ** 2 + (om_ * (self.case.operating.hub_radius + self.z)) ** 2)    # relative_speed
-        flat[:, pieces["used"]] += U @ pieces["T1"]
-        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
-                                           for a, b, shape in self._strip_slices(pieces))
+        flat[:, pieces["U_linear"]] += U @ pieces["T1"]
+        ops = {name: flat[:, a:b].reshape((k,) + shape)
+               for name, (a, b, shape) in zip(pieces["order"], self._strip_slices(pieces))}
+        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (ops[name] for name in self._OPERATORS)
         P = shapes[:, self._aero_rows]
         PT = P.transpose(0, 2, 1)
         Ma, Ca, Ka = (np.matmul(np.matmul(PT, X), P) for X in (Ma, Ca, Ka))
@@ -433,14 +459,12 @@ class AeroelasticModel:
         return A, shapes
 
     def _flat_buffer(self, k, size):
-        """A zeroed ``(k, size)`` array for :meth:`_rotating_states`, reused
-        between calls (nothing it holds outlives the call)."""
+        """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
+        calls (nothing it holds outlives the call; it is overwritten)."""
         buf = getattr(self, "_flat", None)
         if buf is None or buf.shape[1] != size or buf.shape[0] < k:
-            buf = self._flat = np.zeros((max(k, 1), size))
-        view = buf[:k]
-        view.fill(0.0)
-        return view
+            buf = self._flat = np.empty((max(k, 1), size))
+        return buf[:k]
 
     def _gram_inverse(self, E):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
