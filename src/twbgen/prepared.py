@@ -83,12 +83,6 @@ def _block_gram(ops):
     return np.array_equal(ops.E, np.kron(np.eye(nl // N), ops.E[:N, :N]))
 
 
-def _nonzero_range(mask):
-    """``(first, last + 1)`` of the true entries of ``mask`` (``(0, 0)`` if none)."""
-    hits = np.flatnonzero(mask)
-    return (int(hits[0]), int(hits[-1]) + 1) if hits.size else (0, 0)
-
-
 def _rest_and_spun(case):
     """The structural models at 0 and 1 rad/s (what
     :meth:`StructuralModel.at_omega` combines), from one set of the
@@ -245,35 +239,25 @@ class AeroelasticModel:
         c[aero_wagner.SPEED_POWER != 1] = 0.0
         used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
         T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
-        # Lay the operators out so that each piece fills one contiguous range
-        # (apparent mass, then the U-linear operators, then the U^2 ones): the
-        # per-point sums are then dense slices, not scattered entries
+        # Where the pieces go, so that the per-point sums are dense slices
+        # (scattered column adds cost more than the products): the U^2 parts
+        # operator by operator, the U-linear shares block by block (each N*N
+        # run of ``used`` is one block of one operator, row-major)
+        N = self.N
         starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
-        linear = np.zeros(T0.size, bool)
-        linear[used] = True
-        spans = [slice(a, b) for a, b in zip(starts[:-1], starts[1:])]
-        rank = [(bool(np.any(T0[sp])), bool(np.any(linear[sp])), bool(np.any(T2[sp]) or np.any(T2r[sp])))
-                for sp in spans]
-        order = sorted(range(len(spans)), key=lambda i: (not rank[i][0], not rank[i][1], rank[i][2]))
-        perm = np.concatenate([np.arange(spans[i].start, spans[i].stop) for i in order])
-        position = np.empty_like(perm)
-        position[perm] = np.arange(perm.size)         # where each entry of the kernel's layout goes
-        T0, T2, T2r, linear = T0[perm], T2[perm], T2r[perm], linear[perm]
-        lo1, hi1 = _nonzero_range(linear)
-        lo2, hi2 = _nonzero_range((T2 != 0.0) | (T2r != 0.0))
-        T1_dense = np.zeros((P, hi1 - lo1))
-        T1_dense[:, position[used] - lo1] = T1
-        return {"order": tuple(self._OPERATORS[i] for i in order), "shapes": [shapes[i] for i in order],
-                "T0": T0, "T1": T1_dense, "U_linear": slice(lo1, hi1),
-                "T2": T2[lo2:hi2].copy(), "T2r": T2r[lo2:hi2].copy(), "U_square": slice(lo2, hi2),
-                "template": part0}
+        square = [slice(a, b) for a, b in zip(starts[:-1], starts[1:]) if np.any(T2[a:b]) or np.any(T2r[a:b])]
+        blocks = []
+        for first in used[::N * N]:
+            k = int(np.searchsorted(starts, first, side="right")) - 1
+            row, col = divmod(int(first - starts[k]), shapes[k][1])
+            blocks.append((self._OPERATORS[k], row, col))
+        return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
+                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
-        flat = pieces["T0"].copy()
-        flat[pieces["U_square"]] += inflow * inflow * pieces["T2"] + omega * omega * pieces["T2r"]
-        flat[pieces["U_linear"]] += U @ pieces["T1"]
-        values = {k: flat[a:b].reshape(shape) for k, (a, b, shape) in zip(pieces["order"], self._strip_slices(pieces))}
+        flat = self._strip_sums(pieces, np.array([omega]), np.array([inflow]), np.asarray(U)[None])[0]
+        values = {k: flat[a:b].reshape(shape) for k, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
         template = pieces["template"]
         E = self._gram_E(template)
         return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
@@ -432,14 +416,10 @@ class AeroelasticModel:
         # the polynomial parts only on the entries they fill (the operators
         # are mostly zero there), into one buffer kept between calls: fresh
         # arrays of this size cost more in page faults than in arithmetic
-        flat = self._flat_buffer(k, pieces["T0"].size)
-        flat[:] = pieces["T0"]
-        flat[:, pieces["U_square"]] += (in_ * in_) * pieces["T2"] + (om_ * om_) * pieces["T2r"]
         U = np.sqrt(in_ ** 2 + (om_ * (self.case.operating.hub_radius + self.z)) ** 2)    # relative_speed
-        flat[:, pieces["U_linear"]] += U @ pieces["T1"]
-        ops = {name: flat[:, a:b].reshape((k,) + shape)
-               for name, (a, b, shape) in zip(pieces["order"], self._strip_slices(pieces))}
-        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (ops[name] for name in self._OPERATORS)
+        flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
+        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
+                                           for a, b, shape in self._strip_slices(pieces))
         P = shapes[:, self._aero_rows]
         PT = P.transpose(0, 2, 1)
         Ma, Ca, Ka = (np.matmul(np.matmul(PT, X), P) for X in (Ma, Ca, Ka))
@@ -471,6 +451,24 @@ class AeroelasticModel:
         if not hasattr(self, "_gram_inv"):
             self._gram_inv = np.linalg.inv(E[:self.N, :self.N])
         return self._gram_inv
+
+    def _strip_sums(self, pieces, omegas, inflows, U, out=None):
+        """The flat operators ``[point, entry]`` of :meth:`_strip_polynomials`
+        at rotor speeds ``omegas``, inflows ``inflows`` and strip speeds
+        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``."""
+        k = len(omegas)
+        flat = np.empty((k, pieces["T0"].size)) if out is None else out
+        flat[:] = pieces["T0"]
+        in2, om2 = (np.asarray(inflows, dtype=float) ** 2)[:, None], (np.asarray(omegas, dtype=float) ** 2)[:, None]
+        for sl, T2, T2r in pieces["square"]:
+            flat[:, sl] += in2 * T2 + om2 * T2r
+        N = self.N
+        linear = (U @ pieces["T1"]).reshape(k, -1, N, N)
+        views = {name: flat[:, a:b].reshape((k,) + shape)
+                 for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
+        for b, (name, row, col) in enumerate(pieces["blocks"]):
+            views[name][:, row:row + N, col:col + N] += linear[:, b]
+        return flat
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
