@@ -189,3 +189,15 @@ def test_section_mass_equals_the_sections():
         z = np.linspace(0.0, case.structure.length, 57)
         np.testing.assert_array_equal(st.section_mass(case, z),
                                       st.section_properties(case, z)[1][:, st._I["mass"]])
+
+
+@pytest.mark.parametrize("name, vary, value", [("table_4_3_cas_m75", "speed", 80.0),
+                                               ("nrel5mw_flutter", "omega", 2.2),
+                                               ("nrel5mw_flutter", "inflow", 12.0)])
+@pytest.mark.parametrize("route", ["modal", "galerkin"])
+def test_basis_is_the_systems(name, vary, value, route):
+    """``basis(value)``, without assembling the system, is the system's basis."""
+    model = AeroelasticModel(twbgen.load_case(example_path(name)), vary, route=route)
+    system = model.system(value)
+    basis = model.basis(value)
+    assert np.array_equal(basis, system.basis) and basis.shape[1] == system.n_struct

@@ -481,6 +481,19 @@ class AeroelasticModel:
             self._slices = slices
         return self._slices
 
+    def basis(self, value=None):
+        """The route's coordinates at ``vary = value`` without the system
+        around them: the modal basis (the structure's modes there) or, on
+        the Galerkin route, the identity; ``basis.shape[1]`` is the number
+        of structural unknowns of the state (what :meth:`system` would give
+        as ``basis``)."""
+        if self.route != "modal":
+            return np.eye(self.size)
+        if self.shapes is not None:
+            return self.shapes
+        p = self.base if value is None else self.point(value)
+        return self._rotating_modes([p["omega"]])[0]
+
     def system(self, value=None):
         """The system at ``vary = value`` (the case's own point if ``value`` is None)."""
         return self.system_at(**(self.base if value is None else self.point(value)))
