@@ -290,40 +290,16 @@ def switch_mask(case, vary, value):
     return struct.z, compressible_mask(c, struct.z, mach)
 
 
-def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", modes=None, progress=False,
-            switch="follow"):
-    """Linear stability along ``vary`` over ``range``; see the module docstring.
-
-    ``switch`` (mixed model): ``"follow"`` re-evaluates the incompressible and
-    compressible regions at every operating point; ``"fixed"`` takes them from
-    a first incompressible (Wagner) solution at its critical point and keeps
-    them along the sweep, as the thesis does (5.2.6.2)."""
-    lo, hi = float(range[0]), float(range[1])
-    check_vary(case, vary, lo, hi)
-    if switch not in ("follow", "fixed"):
-        raise CaseError(f"--switch: expected 'follow' or 'fixed', got {switch!r}")
-    fixed = None
-    if switch == "fixed" and case.aero.model == "mixed":
-        first = flutter(case.with_overrides({"aero.model": "wagner"}), vary, (lo, hi), points, route, modes)
-        if first.critical is None:
-            raise NumericalError("--switch fixed: the incompressible solution finds no instability in the "
-                                 "range, so there is no operating point to fix the switch at")
-        fixed = switch_mask(case, vary, first.critical)[1]
-    sweep = _Sweep(case, vary, route, modes, compressible=fixed)
-    values = np.linspace(lo, hi, int(points))
-    # structural labels at the first point
-    struct0 = sweep.struct or sweep.structure_at(values[0])
-    m = int(modes or case.solver.modes)
-    w2, phi = sweep.model.fixed_modes if sweep.model.fixed_modes is not None and sweep.model.modes == m \
-        else structural_modes(struct0, m)
-    struct_labels = label_modes(energy_fractions(struct0, phi))
-    omega_ref = math.sqrt(max(w2[0], 1e-30))
-    # The grid, solved in chunks of stacked eigen-decompositions and tracked
-    # by eigenvector correlation.  ``raw[j]`` are point j's eigenvalues in
-    # LAPACK's order, ``perm[j][b]`` the one that continues branch b (branch
-    # b = eigenvalue b of the first point).  The assignment of a step does not
-    # depend on the order of its rows, so the steps are solved on the raw
-    # orders, all of a chunk at once, and composed afterwards.
+def _track_grid(sweep, values, omega_ref, progress=False):
+    """The grid along P, solved in chunks of stacked eigen-decompositions and
+    tracked by eigenvector correlation: ``raw[j]`` are point j's eigenvalues
+    in LAPACK's order, ``perm[j][b]`` the one that continues branch b (branch
+    b = eigenvalue b of the first point); ``kept_vec`` the raw eigenvectors of
+    point 0 and of the first unstable point and its predecessor.  The
+    assignment of a step does not depend on the order of its rows, so the
+    steps are solved on the raw orders, all of a chunk at once, and composed
+    afterwards."""
+    vary = sweep.vary
     count = values.size
     raw = perm = None
     kept_vec = {}        # raw eigenvectors of point 0 and of the first unstable point and its predecessor
@@ -381,6 +357,38 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
             _progress.update(f"flutter: {stop}/{count} {vary} = {block[-1]:.4g}")
     if progress:
         _progress.finish()
+    return raw, perm, kept_vec
+
+
+def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", modes=None, progress=False,
+            switch="follow"):
+    """Linear stability along ``vary`` over ``range``; see the module docstring.
+
+    ``switch`` (mixed model): ``"follow"`` re-evaluates the incompressible and
+    compressible regions at every operating point; ``"fixed"`` takes them from
+    a first incompressible (Wagner) solution at its critical point and keeps
+    them along the sweep, as the thesis does (5.2.6.2)."""
+    lo, hi = float(range[0]), float(range[1])
+    check_vary(case, vary, lo, hi)
+    if switch not in ("follow", "fixed"):
+        raise CaseError(f"--switch: expected 'follow' or 'fixed', got {switch!r}")
+    fixed = None
+    if switch == "fixed" and case.aero.model == "mixed":
+        first = flutter(case.with_overrides({"aero.model": "wagner"}), vary, (lo, hi), points, route, modes)
+        if first.critical is None:
+            raise NumericalError("--switch fixed: the incompressible solution finds no instability in the "
+                                 "range, so there is no operating point to fix the switch at")
+        fixed = switch_mask(case, vary, first.critical)[1]
+    sweep = _Sweep(case, vary, route, modes, compressible=fixed)
+    values = np.linspace(lo, hi, int(points))
+    # structural labels at the first point
+    struct0 = sweep.struct or sweep.structure_at(values[0])
+    m = int(modes or case.solver.modes)
+    w2, phi = sweep.model.fixed_modes if sweep.model.fixed_modes is not None and sweep.model.modes == m \
+        else structural_modes(struct0, m)
+    struct_labels = label_modes(energy_fractions(struct0, phi))
+    omega_ref = math.sqrt(max(w2[0], 1e-30))
+    raw, perm, kept_vec = _track_grid(sweep, values, omega_ref, progress)
     tracked = np.take_along_axis(raw, perm, axis=1)          # [point, branch]
     system = sweep.model.system(values[0])
     keep, keep_labels, labels = structural_branches(system, raw[0], kept_vec[0], struct_labels, phi, omega_ref)
