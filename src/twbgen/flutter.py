@@ -204,22 +204,38 @@ def _track_costs(lam0, vec0, lam, vec, products_only=False):
     else ``lam[j - 1]``) by eigenvalue ``c`` of point ``j + 1`` (``lam[j]``):
     ``1 - MAC`` plus ``0.1 |delta lambda| / max(1, |lambda|max)``, as
     :func:`track`, for all steps with one batched matrix product; and the
-    products ``prev_vec^H vec`` themselves (only those if ``products_only``)."""
-    prev_vec = np.conj(np.concatenate([vec0[None], vec[:-1]]))
+    products ``prev_vec^H vec`` themselves (only those if ``products_only``).
+
+    The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
+    normalises them, ``solve`` once more): the MAC's denominator
+    ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
+    differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
+    (:func:`_assignments`).  The costs are built in place in two float
+    arrays: ``1 + w |delta lambda| - Re(prod)^2 - Im(prod)^2``."""
+    steps = vec.shape[0]
+    prev_vec = np.empty_like(vec)            # conjugated eigenvectors of the previous points
+    prev_lam = np.empty_like(lam)
+    if steps:
+        np.conjugate(vec0, out=prev_vec[0])
+        np.conjugate(vec[:-1], out=prev_vec[1:])
+        prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
     prod = np.matmul(prev_vec.transpose(0, 2, 1), vec)
     if products_only:
         return None, prod
-    prev_lam = np.concatenate([lam0[None], lam[:-1]])
-    num = prod.real ** 2 + prod.imag ** 2
-
-    def sq(v):
-        return np.sum(v.real ** 2 + v.imag ** 2, 1)
-    den = sq(prev_vec)[:, :, None] * sq(vec)[:, None, :]
-    mac = num / np.maximum(den, np.finfo(float).tiny)
-    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1))
-    d = prev_lam[:, :, None] - lam[:, None, :]
-    dist = np.sqrt(d.real ** 2 + d.imag ** 2)
-    return (1.0 - mac) + (0.1 / scale)[:, None, None] * dist, prod
+    cost = np.subtract(prev_lam.real[:, :, None], lam.real[:, None, :])
+    np.multiply(cost, cost, out=cost)
+    part = np.subtract(prev_lam.imag[:, :, None], lam.imag[:, None, :])
+    np.multiply(part, part, out=part)
+    cost += part
+    np.sqrt(cost, out=cost)                                     # |delta lambda|
+    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
+    cost *= (0.1 / scale)[:, None, None]
+    cost += 1.0
+    np.multiply(prod.real, prod.real, out=part)                 # - MAC
+    cost -= part
+    np.multiply(prod.imag, prod.imag, out=part)
+    cost -= part
+    return cost, prod
 
 
 def _assignments(cost):
@@ -227,14 +243,18 @@ def _assignments(cost):
     it is certain: the row minima are distinct columns and each is cheaper
     than the row's next column by more than ``TIE_MARGIN``; ``-1`` rows
     elsewhere (ties and collisions: :func:`track` decides those).  The
-    batched costs equal :func:`track`'s to round-off (the column sums of
-    ``|v|^2`` depend on the memory layout by an ulp), far below the margin, so
-    the choices are the same."""
+    batched costs equal :func:`track`'s to round-off (~1e-15, see
+    :func:`_track_costs`), far below the margin, so the choices are the same.
+    The margin test counts, per step, the entries within ``TIE_MARGIN`` of
+    their row's minimum: exactly one per row (the minimum itself) when every
+    row's next column is farther than the margin."""
     cols = np.argmin(cost, axis=2)
-    ok = np.all(np.diff(np.sort(cols, axis=1), axis=1) != 0, axis=1)
+    ordered = np.sort(cols, axis=1)
+    ok = np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
     if cost.shape[2] > 1 and ok.any():
-        two = np.partition(cost[ok], 1, axis=2)
-        ok[ok] = np.all(two[:, :, 1] - two[:, :, 0] > TIE_MARGIN, axis=1)
+        sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
+        near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= TIE_MARGIN
+        ok[ok] = near.reshape(near.shape[0], -1).sum(axis=1) == cost.shape[1]
     cols[~ok] = -1
     return cols
 

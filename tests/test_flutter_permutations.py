@@ -1,0 +1,141 @@
+"""The batched tracking's branch permutations (:func:`twbgen.flutter._track_grid`:
+stacked solves, :func:`_track_costs` and :func:`_assignments` with
+:func:`track` for the undecided steps), every branch, on the sweeps of
+``bench/runtime.py``: the same as with the former costs (full MAC quotient,
+``np.partition`` margin test, kept here as the reference) and, where no
+eigenvalues are repeated, as point-by-point tracking with
+:func:`twbgen.flutter.track`.
+
+The Table 4-12 Mach sweep has exactly repeated lag eigenvalues (triples,
+``-3.893`` at Mach 0.32): between those any choice is a tie that the
+products' round-off decides (batched products against one product per
+step), so its lag branches differ from point-by-point tracking; its
+structural branches do not (``test_flutter_batched``)."""
+import importlib
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+import twbgen
+from twbgen.case import example_path
+
+fl = importlib.import_module("twbgen.flutter")
+
+
+def _table_4_12_wing():
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "bench"))
+    try:
+        from run import table_4_12_wing
+    finally:
+        sys.path.pop(0)
+    return table_4_12_wing()
+
+
+BENCH_SWEEPS = [
+    (lambda: twbgen.load_case(example_path("table_4_3_cas_m75")), "speed", (20.0, 150.0), 53),
+    (_table_4_12_wing, "mach", (0.3, 0.85), 200),
+    (lambda: twbgen.load_case(example_path("nrel5mw_flutter")), "omega", (1.5, 3.5), 41),
+]
+
+
+def _permutations_point_by_point(sweep, values):
+    """``perm[j][b]``: the raw eigenvalue of point j that :func:`track`
+    chooses, step by step, to continue branch b."""
+    lam, vec = sweep.eigenpairs(values[0])
+    raws, perm = [lam], [np.arange(lam.size)]
+    for v in values[1:]:
+        lam1, vec1 = sweep.eigenpairs(v)
+        cols = fl.assignment(fl._track_cost(lam[perm[-1]], vec[:, perm[-1]], lam1, vec1))
+        perm.append(cols)
+        raws.append(lam1)
+        lam, vec = lam1, vec1
+    return np.array(raws), np.array(perm)
+
+
+def _former_track_costs(lam0, vec0, lam, vec, products_only=False):
+    """:func:`_track_costs` before the MAC denominator was dropped."""
+    prev_vec = np.conj(np.concatenate([vec0[None], vec[:-1]]))
+    prod = np.matmul(prev_vec.transpose(0, 2, 1), vec)
+    if products_only:
+        return None, prod
+    prev_lam = np.concatenate([lam0[None], lam[:-1]])
+    num = prod.real ** 2 + prod.imag ** 2
+
+    def sq(v):
+        return np.sum(v.real ** 2 + v.imag ** 2, 1)
+    den = sq(prev_vec)[:, :, None] * sq(vec)[:, None, :]
+    mac = num / np.maximum(den, np.finfo(float).tiny)
+    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1))
+    d = prev_lam[:, :, None] - lam[:, None, :]
+    dist = np.sqrt(d.real ** 2 + d.imag ** 2)
+    return (1.0 - mac) + (0.1 / scale)[:, None, None] * dist, prod
+
+
+def _former_assignments(cost):
+    """:func:`_assignments` with the former margin test (``np.partition``)."""
+    cols = np.argmin(cost, axis=2)
+    ok = np.all(np.diff(np.sort(cols, axis=1), axis=1) != 0, axis=1)
+    if cost.shape[2] > 1 and ok.any():
+        two = np.partition(cost[ok], 1, axis=2)
+        ok[ok] = np.all(two[:, :, 1] - two[:, :, 0] > fl.TIE_MARGIN, axis=1)
+    cols[~ok] = -1
+    return cols
+
+
+@pytest.fixture(scope="module", params=range(len(BENCH_SWEEPS)), ids=["table_4_3", "table_4_12", "nrel5mw"])
+def bench_grid(request):
+    make, vary, rng, points = BENCH_SWEEPS[request.param]
+    sweep = fl._Sweep(make(), vary, "modal", None)
+    values = np.linspace(*rng, points)
+    return request.param, sweep, values, fl._track_grid(sweep, values, omega_ref=1.0)
+
+
+def test_permutations_equal_former_costs(bench_grid, monkeypatch):
+    _, sweep, values, (raw, perm, _) = bench_grid
+    monkeypatch.setattr(fl, "_track_costs", _former_track_costs)
+    monkeypatch.setattr(fl, "_assignments", _former_assignments)
+    raw_ref, perm_ref, _ = fl._track_grid(sweep, values, omega_ref=1.0)
+    assert np.array_equal(raw, raw_ref)
+    assert np.array_equal(perm, perm_ref)
+
+
+def test_permutations_equal_point_by_point(bench_grid):
+    index, sweep, values, (raw, perm, _) = bench_grid
+    if index == 1:
+        pytest.skip("repeated lag eigenvalues: ties decided by round-off (module docstring)")
+    raw_ref, perm_ref = _permutations_point_by_point(sweep, values)
+    assert np.array_equal(raw, raw_ref)
+    assert np.array_equal(perm, perm_ref)
+
+
+def test_margin_test_equals_partition():
+    """The counting margin test of :func:`_assignments` decides as the
+    former partition one, also at and around ``TIE_MARGIN``."""
+    case = twbgen.load_case(example_path("table_4_3_cas_m75"))
+    sweep = fl._Sweep(case, "speed", "modal", None)
+    values = np.linspace(20.0, 150.0, 27)
+    lam, vec = sweep.solve(sweep.matrices(values), values)
+    cost, _ = fl._track_costs(lam[0], vec[0], lam[1:], vec[1:])
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        c = cost.copy()
+        j, r = rng.integers(c.shape[0]), rng.integers(c.shape[1])
+        other = rng.integers(c.shape[2])
+        c[j, r, other] = c[j, r].min() + rng.choice([0.0, 0.5, 1.0, 2.0, 10.0]) * fl.TIE_MARGIN
+        assert np.array_equal(fl._assignments(c.copy()), _former_assignments(c.copy()))
+
+
+def test_costs_are_track_costs_to_round_off():
+    """:func:`_track_costs` drops the MAC denominator (unit eigenvectors):
+    its costs equal :func:`_track_cost`'s far below ``TIE_MARGIN``."""
+    case = twbgen.load_case(example_path("nrel5mw_flutter"))
+    sweep = fl._Sweep(case, "omega", "modal", None)
+    values = np.linspace(1.5, 3.5, 9)
+    lam, vec = sweep.solve(sweep.matrices(values), values)
+    cost, prod = fl._track_costs(lam[0], vec[0], lam[1:], vec[1:])
+    for j in range(values.size - 1):
+        expected = fl._track_cost(lam[j], vec[j], lam[j + 1], vec[j + 1])
+        assert np.abs(cost[j] - expected).max() < 1e-2 * fl.TIE_MARGIN
+        assert np.allclose(prod[j], np.conj(vec[j]).T @ vec[j + 1], rtol=0.0, atol=1e-14)
