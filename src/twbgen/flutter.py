@@ -8,9 +8,15 @@ decompositions and its tracking costs computed in batches (:func:`_track_costs`)
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
-which is refined by Brent's method on that branch to 1e-4 relative.  Zero
-frequency there is divergence, non-zero flutter; the branch is labelled with
-the structural mode it grew from (``1F``, ``1T``, ...).
+which is refined on that branch (:func:`_refine`): inverse quadratic
+interpolation of its growth rate to 1e-8 relative, its eigenvalue at each
+point by inverse iteration and Newton's method on the bordered eigen-system
+``(A - lambda I) x = 0``, ``c^H x = 1`` instead of a full eigen-decomposition,
+checked by one full eigen-decomposition at the point accepted; Brent's
+method (1e-6 relative, a full eigen-decomposition per step) where that
+fails.  Zero frequency there is divergence, non-zero
+flutter; the branch is labelled with the structural mode it grew from
+(``1F``, ``1T``, ...).
 """
 from __future__ import annotations
 
@@ -380,6 +386,229 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     return raw, perm, kept_vec
 
 
+# Refinement of the critical point (:func:`_secant_critical`): the critical
+# value is accepted when the next step is below CRITICAL_VTOL of the bracket's
+# larger end (Brent's method, the fallback, stops at 1e-6), in at most
+# CRITICAL_STEPS state matrices.  The branch's eigenpair at each: INVERSE_STEPS
+# shifted inverse iterations, then Newton's method on the bordered system
+# (at most PAIR_STEPS steps, until a correction is below PAIR_TOL relative;
+# applied, it leaves ~its square).
+CRITICAL_VTOL = 1e-8
+CRITICAL_STEPS = 6
+INVERSE_STEPS = 1
+PAIR_STEPS = 6
+PAIR_TOL = 1e-6
+# Checks at the accepted point: distance of the eigenvalue that the full
+# decomposition assigns to the branch from the iterated one (fraction of
+# max(|lambda|, omega_ref)), and 1 - MAC of their eigenvectors.
+PAIR_MATCH = 1e-8
+
+
+class _Bracket:
+    """The grid interval ``[values[i], values[i + 1]]`` in which the tracked
+    branch's growth rate changes sign, with the branch's eigenpairs at both
+    ends and the eigen-decompositions solved in it, by parameter value."""
+
+    def __init__(self, sweep, values, i, lam_ends, raw_ends, vec_ends, cols, omega_ref):
+        self.sweep, self.values, self.i, self.omega_ref = sweep, values, i, omega_ref
+        self.lo, self.hi = float(values[i]), float(values[i + 1])
+        self.lam_lo, self.lam_hi = lam_ends
+        self.ref_vec = vec_ends[0][:, cols[0]]          # the branch at the lower end
+        self.hi_vec = vec_ends[1][:, cols[1]]
+        # the bracket's ends are grid points: their solves are reused
+        self.solved = {self.lo: (raw_ends[0], vec_ends[0]), self.hi: (raw_ends[1], vec_ends[1])}
+        self.chosen = {}                                # growth_at's answers, by value
+
+    def fraction(self, value):
+        values, i = self.values, self.i
+        return (value - values[i]) / (values[i + 1] - values[i])
+
+    def guess(self, value):
+        """The branch's eigenvalue interpolated linearly between the ends."""
+        return self.lam_lo + self.fraction(value) * (self.lam_hi - self.lam_lo)
+
+    def growth_at(self, value):
+        """Re(lambda) of the tracked branch and lambda: the eigenvalue whose
+        vector correlates best with the branch's, near the interpolated
+        eigenvalue (one full eigen-decomposition at ``value``, kept)."""
+        value = float(value)
+        if value in self.chosen:
+            return self.chosen[value]
+        if value not in self.solved:
+            self.solved[value] = self.sweep.eigenpairs(value)
+        l2, v2 = self.solved[value]
+        guess = self.guess(value)
+        cost = (1.0 - _mac(self.ref_vec[:, None], v2)[0]) + np.abs(l2 - guess) / max(abs(guess), self.omega_ref)
+        j = int(np.argmin(cost))
+        self.chosen[value] = l2[j].real, l2[j], v2[:, j]
+        return self.chosen[value]
+
+    def start_vector(self, t):
+        """The branch's eigenvector interpolated between the ends, the upper
+        one turned to the phase of the lower one."""
+        phase = np.vdot(self.hi_vec, self.ref_vec)
+        hi = self.hi_vec * (phase / abs(phase)) if abs(phase) > 0.0 else self.hi_vec
+        return (1.0 - t) * self.ref_vec + t * hi
+
+
+def _bordered_solve(A, x, lam, c):
+    """Newton's correction ``(p, alpha)`` of the eigenpair ``(x, lambda)`` of
+    ``A`` on the bordered system ``(A - lambda I) x = 0``, ``c^H x = 1``:
+    ``[[A - lambda I, -x], [c^H, 0]] [p; alpha] = [-(A x - lambda x); 1 - c^H x]``
+    (nonsingular at a simple eigenvalue; quadratic convergence); ``None``
+    where it is singular."""
+    n = x.size
+    M = np.empty((n + 1, n + 1), dtype=complex)
+    M[:n, :n] = A
+    M[np.arange(n), np.arange(n)] -= lam
+    M[:n, n] = -x
+    M[n, :n] = np.conj(c)
+    M[n, n] = 0.0
+    rhs = np.empty(n + 1, dtype=complex)
+    rhs[:n] = lam * x - A @ x
+    rhs[n] = 1.0 - np.vdot(c, x)
+    try:
+        sol = np.linalg.solve(M, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    return (sol[:n], sol[n]) if np.all(np.isfinite(sol)) else None
+
+
+def _eigenpair_near(A, shift, start, omega_ref):
+    """The eigenpair of ``A`` whose eigenvalue is nearest ``shift``: shifted
+    inverse iteration from ``start`` (``INVERSE_STEPS`` solves with
+    ``A - shift I``; any start vector that is not deficient in the wanted
+    one, whatever basis it came from), the Rayleigh quotient, then Newton's
+    method on the bordered system (:func:`_bordered_solve`).  Only
+    eigenvalues and the matrix at one P are used: nothing assumes that the
+    state coordinates are continuous in P (the modal basis of a rotor-speed
+    sweep is solved anew at each P).  ``None`` if it does not converge."""
+    shifted = A.astype(complex)
+    shifted.flat[::A.shape[0] + 1] -= shift
+    x = np.asarray(start, dtype=complex)
+    try:
+        for _ in builtins.range(INVERSE_STEPS):
+            x = np.linalg.solve(shifted, x)
+            x /= np.linalg.norm(x)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(x)):
+        return None
+    lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
+    c = x.copy()                                   # c^H x = 1
+    for _ in builtins.range(PAIR_STEPS):
+        step = _bordered_solve(A, x, lam, c)
+        if step is None:
+            return None
+        p, alpha = step
+        x, lam = x + p, lam + alpha
+        if np.linalg.norm(p) <= PAIR_TOL * np.linalg.norm(x) and abs(alpha) <= PAIR_TOL * max(abs(lam), omega_ref):
+            return x, lam
+    return None
+
+
+def _next_root(points):
+    """The zero of ``Re(lambda)`` over P by inverse quadratic interpolation
+    through the three points ``(P, Re lambda)`` of least ``|Re lambda|``
+    (secant through two where their growth rates are not distinct)."""
+    (p0, g0), (p1, g1), (p2, g2) = sorted(points, key=lambda pg: abs(pg[1]))[:3]
+    if g0 != g1 and g0 != g2 and g1 != g2:
+        return (p0 * g1 * g2 / ((g0 - g1) * (g0 - g2)) + p1 * g0 * g2 / ((g1 - g0) * (g1 - g2))
+                + p2 * g0 * g1 / ((g2 - g0) * (g2 - g1)))
+    return p0 - g0 * (p1 - p0) / (g1 - g0) if g1 != g0 else p0
+
+
+def _predicted(known, value):
+    """The branch's eigenvalue at ``value`` interpolated (or extrapolated)
+    linearly from the two known points ``(P, lambda)`` nearest it."""
+    (p0, l0), (p1, l1) = sorted(known, key=lambda pl: abs(pl[0] - value))[:2]
+    return l0 + (value - p0) * (l1 - l0) / (p1 - p0)
+
+
+def _secant_critical(bracket, g_lo, g_hi):
+    """The critical value from the branch's eigenvalues alone: inverse
+    quadratic interpolation of ``Re(lambda(P)) = 0`` (:func:`_next_root`;
+    Brent's method without its bisection and tolerance steps), the branch's
+    eigenvalue at each P the one nearest its prediction from the points
+    known (:func:`_predicted`, :func:`_eigenpair_near`): one state matrix
+    and a few linear solves per P instead of a full eigen-decomposition.
+    Started from the grid: the bracket's ends and P where their growth
+    rates interpolate to zero.
+
+    Accepted, at the last P solved, when the next step is below
+    ``CRITICAL_VTOL`` and the point is the tracked branch's: every P inside
+    the sign change found so far; one full eigen-decomposition there, whose
+    eigenvalue for the branch (the choice of :meth:`_Bracket.growth_at`,
+    MAC with the branch's vector and distance to the interpolated
+    eigenvalue, as for Brent's method) is the iterated one, its eigenvector
+    too, and whose growth rate over the last secant slope is below
+    ``CRITICAL_VTOL`` too.  Tried only where that choice at both ends is
+    the tracked eigenvalue.  ``None`` otherwise (Brent's method decides)."""
+    lo, hi = bracket.lo, bracket.hi
+    if bracket.growth_at(lo)[1] != bracket.lam_lo or bracket.growth_at(hi)[1] != bracket.lam_hi:
+        return None
+    scale = max(abs(lo), abs(hi))
+    known = [(lo, complex(bracket.lam_lo)), (hi, complex(bracket.lam_hi))]
+    below, above = lo, hi                          # Re(lambda) < 0 at ``below``, > 0 at ``above``
+    t = -g_lo / (g_hi - g_lo)
+    value = lo + t * (hi - lo)
+    x = bracket.start_vector(t)
+    for _ in builtins.range(CRITICAL_STEPS):
+        A = bracket.sweep.matrices([value])[0]
+        pair = _eigenpair_near(A, _predicted(known, value), x, bracket.omega_ref)
+        if pair is None:
+            return None
+        x, lam = pair
+        known.append((value, lam))
+        if lam.real < 0.0:
+            below = value
+        else:
+            above = value
+        following = _next_root([(p, l.real) for p, l in known])
+        if abs(following - value) <= CRITICAL_VTOL * scale:
+            break
+        if not min(below, above) < following < max(below, above):
+            return None
+        value = following
+    else:
+        return None
+    (p1, l1), (p2, l2) = sorted(known[:-1], key=lambda pl: abs(pl[0] - value))[0], known[-1]
+    slope = (l2.real - l1.real) / (p2 - p1)
+    bracket.solved[value] = tuple(a[0] for a in bracket.sweep.solve(A[None], [value]))
+    _, lam_full, vec_full = bracket.growth_at(value)
+    if abs(lam_full - lam) > PAIR_MATCH * max(abs(lam), bracket.omega_ref) \
+            or _mac(x[:, None], vec_full[:, None])[0, 0] < 1.0 - PAIR_MATCH \
+            or not abs(lam_full.real) <= 2.0 * CRITICAL_VTOL * scale * abs(slope):
+        return None
+    return value
+
+
+def _refine(bracket, grid_lo, grid_hi, smooth=True):
+    """The critical value in the bracket and the branch's eigenvalue there:
+    ``Re(lambda) = 0`` of the branch re-identified at the bracket's ends
+    (:meth:`_Bracket.growth_at`), by interpolation of the branch's
+    eigenvalues, each from inverse iteration and Newton's method on the
+    bordered eigen-system (:func:`_secant_critical`; not where A jumps along
+    P: the mixed model's regions following the operating point) and, where
+    that fails, by Brent's method to 1e-6 relative; by linear interpolation of
+    the grid's growth rates ``grid_lo, grid_hi`` if the re-identified branch
+    does not change sign."""
+    lo, hi = bracket.lo, bracket.hi
+    # The critical point is Re(lambda) = 0 of the branch.  GROWTH_TOL only
+    # decides which grid points count as unstable (round-off of neutral
+    # modes); refining its threshold instead of zero put weak branches late
+    # (the -45 deg 1C branch: 96.30 m/s for a zero at 94.24 m/s).
+    g_lo, g_hi = bracket.growth_at(lo)[0], bracket.growth_at(hi)[0]
+    if g_lo < 0.0 < g_hi:
+        p_crit = _secant_critical(bracket, g_lo, g_hi) if smooth else None
+        if p_crit is None:
+            p_crit = brentq(lambda v: bracket.growth_at(v)[0], bracket.values[bracket.i],
+                            bracket.values[bracket.i + 1], xtol=1e-6 * abs(hi), rtol=1e-6)
+    else:   # the branch was re-identified differently: interpolate the grid values
+        p_crit = float(lo + (hi - lo) * (-grid_lo) / (grid_hi - grid_lo))
+    return p_crit, bracket.growth_at(p_crit)[1]
+
+
 def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", modes=None, progress=False,
             switch="follow"):
     """Linear stability along ``vary`` over ``range``; see the module docstring.
@@ -446,36 +675,11 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     if critical is None:
         return FlutterResult("none", critical=None, frequency_hz=None, frequency_rad_s=None, mode=None, **base)
     i, k = critical
-    ref_vec = kept_vec[i][:, perm[i, k]]
-
-    lam_lo, lam_hi = tracked[i, k], tracked[i + 1, k]
-    # eigen-decompositions by parameter value: the bracket's ends are grid
-    # points, and Brent's method returns a point it has evaluated
-    solved = {float(values[j]): (raw[j], kept_vec[j]) for j in (i, i + 1)}
-
-    def growth_at(value):
-        """Re(lambda) of the tracked branch: the eigenvalue whose vector
-        correlates best with the branch's, near the interpolated eigenvalue."""
-        value = float(value)
-        if value not in solved:
-            solved[value] = sweep.eigenpairs(value)
-        l2, v2 = solved[value]
-        t = (value - values[i]) / (values[i + 1] - values[i])
-        guess = lam_lo + t * (lam_hi - lam_lo)
-        cost = (1.0 - _mac(ref_vec[:, None], v2)[0]) + np.abs(l2 - guess) / max(abs(guess), omega_ref)
-        j = int(np.argmin(cost))
-        return l2[j].real, l2[j]
-    # The critical point is Re(lambda) = 0 of the branch.  GROWTH_TOL only
-    # decides which grid points count as unstable (round-off of neutral
-    # modes); refining its threshold instead of zero put weak branches late
-    # (the -45 deg 1C branch: 96.30 m/s for a zero at 94.24 m/s).
-    g_lo, g_hi = growth_at(values[i])[0], growth_at(values[i + 1])[0]
-    if g_lo < 0.0 < g_hi:
-        p_crit = brentq(lambda v: growth_at(v)[0], values[i], values[i + 1],
-                        xtol=1e-6 * abs(values[i + 1]), rtol=1e-6)
-    else:   # the branch was re-identified differently: interpolate the grid values
-        p_crit = float(values[i] + (values[i + 1] - values[i]) * (-growth[i, k]) / (growth[i + 1, k] - growth[i, k]))
-    lam_c = growth_at(p_crit)[1]
+    bracket = _Bracket(sweep, values, i, (tracked[i, k], tracked[i + 1, k]),
+                       (raw[i], raw[i + 1]), (kept_vec[i], kept_vec[i + 1]),
+                       (perm[i, k], perm[i + 1, k]), omega_ref)
+    p_crit, lam_c = _refine(bracket, growth[i, k], growth[i + 1, k],
+                            smooth=not (case.aero.model == "mixed" and fixed is None))
     if case.aero.model == "mixed":
         zq, mask = sweep.model.switch_mask(p_crit) if fixed is None else (sweep.struct_z(), fixed)
         base["switch_point_m"] = float(zq[mask].min()) if mask.any() else None
