@@ -112,6 +112,45 @@ def test_eigenpair_near_the_shift_from_any_start():
     k = int(np.argmax(lam.imag))
     others = np.delete(lam, k)
     shift = lam[k] + 1e-3 * np.min(np.abs(others - lam[k]))
-    x, found = fl._eigenpair_near(A, shift, rng.normal(size=12), 1.0)
+    x, found, _ = fl._eigenpair_near(A, shift, rng.normal(size=12), 1.0)
     assert abs(found - lam[k]) <= 1e-12 * abs(lam[k])
     assert np.linalg.norm(A @ x - found * x) <= 1e-12 * np.linalg.norm(A) * np.linalg.norm(x)
+
+
+def test_bordered_step_is_the_eigenvalue_derivative():
+    """``beta`` of :func:`_bordered_solve` at an eigenpair is ``dlambda/dP``
+    (first-order perturbation ``y^H A' x / y^H x``, ``y`` the left eigenvector)."""
+    rng = np.random.default_rng(4)
+    A, dA = rng.normal(size=(6, 6)), rng.normal(size=(6, 6))
+    lam, X = np.linalg.eig(A)
+    mu, Y = np.linalg.eig(A.T)
+    k = int(np.argmax(lam.imag))
+    x = X[:, k]
+    y = np.conj(Y[:, int(np.argmin(np.abs(mu - lam[k])))])    # y^H A = lambda y^H
+    p, alpha, beta = fl._bordered_solve(A, x, lam[k], x / np.vdot(x, x).real, dA)
+    assert abs(alpha) < 1e-12 and np.linalg.norm(p) < 1e-12
+    assert beta == pytest.approx(np.vdot(y, dA @ x) / np.vdot(y, x), rel=1e-10)
+
+
+def test_speed_sweep_takes_newton_steps(monkeypatch):
+    """On the speed-affine Table 4-3 wing the exact ``dA/dU`` gives Newton
+    steps: two state matrices in the bracket (regula falsi start, one step)."""
+    built = []
+    matrices = fl._Sweep.matrices
+
+    def recording(self, values):
+        built.extend(values)
+        return matrices(self, values)
+    case = twbgen.load_case(example_path("table_4_3_cas_m75"))
+    sweep = fl._Sweep(case, "speed", "modal", None)
+    U = 108.0
+    A = sweep.matrices([U])[0]
+    h = 1e-3
+    fd = (sweep.matrices([U + h])[0] - sweep.matrices([U - h])[0]) / (2 * h)
+    bracket = fl._Bracket.__new__(fl._Bracket)
+    bracket.sweep = sweep
+    assert np.allclose(bracket.state_derivative(U), fd, rtol=1e-6, atol=1e-9 * np.abs(A).max())
+    monkeypatch.setattr(fl._Sweep, "matrices", recording)
+    result = fl.flutter(case, "speed", (20.0, 150.0), 53)
+    inside = [v for v in built[53:] if 20.0 < v < 150.0]
+    assert len(inside) == 2 and result.critical == inside[-1]

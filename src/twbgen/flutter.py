@@ -450,13 +450,27 @@ class _Bracket:
         hi = self.hi_vec * (phase / abs(phase)) if abs(phase) > 0.0 else self.hi_vec
         return (1.0 - t) * self.ref_vec + t * hi
 
+    def state_derivative(self, value):
+        """``dA/dP`` at ``value`` where it is exact and in the coordinates of
+        the grid: a speed sweep with the speed-affine split (fixed modal
+        basis), ``A = A0 + s A1 + s^2 A2``, ``s = U / U_ref``, so
+        ``dA/dU = (A1 + 2 s A2) / U_ref``; ``None`` elsewhere."""
+        model = self.sweep.model
+        if self.sweep.vary != "speed" or model.affine is None \
+                or model.point(value)["omega"] != model.base["omega"]:
+            return None
+        U_ref, (_, A1, A2) = model.affine
+        return (A1 + (2.0 * value / U_ref) * A2) / U_ref
 
-def _bordered_solve(A, x, lam, c):
+
+def _bordered_solve(A, x, lam, c, dA=None):
     """Newton's correction ``(p, alpha)`` of the eigenpair ``(x, lambda)`` of
     ``A`` on the bordered system ``(A - lambda I) x = 0``, ``c^H x = 1``:
-    ``[[A - lambda I, -x], [c^H, 0]] [p; alpha] = [-(A x - lambda x); 1 - c^H x]``
-    (nonsingular at a simple eigenvalue; quadratic convergence); ``None``
-    where it is singular."""
+    with ``M = [[A - lambda I, -x], [c^H, 0]]`` (nonsingular at a simple
+    eigenvalue; quadratic convergence), ``M [p; alpha] = [-(A x - lambda x); 1 - c^H x]``;
+    and, given ``dA = dA/dP``, ``beta = dlambda/dP`` from
+    ``M [q; beta] = [-dA x; 0]`` (else ``None``).  ``None`` where ``M`` is
+    singular."""
     n = x.size
     M = np.empty((n + 1, n + 1), dtype=complex)
     M[:n, :n] = A
@@ -464,25 +478,30 @@ def _bordered_solve(A, x, lam, c):
     M[:n, n] = -x
     M[n, :n] = np.conj(c)
     M[n, n] = 0.0
-    rhs = np.empty(n + 1, dtype=complex)
-    rhs[:n] = lam * x - A @ x
-    rhs[n] = 1.0 - np.vdot(c, x)
+    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex)
+    rhs[:n, 0] = lam * x - A @ x
+    rhs[n, 0] = 1.0 - np.vdot(c, x)
+    if dA is not None:
+        rhs[:n, 1] = -(dA @ x)
     try:
         sol = np.linalg.solve(M, rhs)
     except np.linalg.LinAlgError:
         return None
-    return (sol[:n], sol[n]) if np.all(np.isfinite(sol)) else None
+    if not np.all(np.isfinite(sol)):
+        return None
+    return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
 
 
-def _eigenpair_near(A, shift, start, omega_ref):
+def _eigenpair_near(A, shift, start, omega_ref, dA=None):
     """The eigenpair of ``A`` whose eigenvalue is nearest ``shift``: shifted
     inverse iteration from ``start`` (``INVERSE_STEPS`` solves with
     ``A - shift I``; any start vector that is not deficient in the wanted
     one, whatever basis it came from), the Rayleigh quotient, then Newton's
-    method on the bordered system (:func:`_bordered_solve`).  Only
-    eigenvalues and the matrix at one P are used: nothing assumes that the
-    state coordinates are continuous in P (the modal basis of a rotor-speed
-    sweep is solved anew at each P).  ``None`` if it does not converge."""
+    method on the bordered system (:func:`_bordered_solve`), with
+    ``dlambda/dP`` if ``dA = dA/dP`` is given (else ``None``).  Only the
+    matrix at one P is used: nothing assumes that the state coordinates are
+    continuous in P (the modal basis of a rotor-speed sweep is solved anew
+    at each P).  ``None`` if it does not converge."""
     shifted = A.astype(complex)
     shifted.flat[::A.shape[0] + 1] -= shift
     x = np.asarray(start, dtype=complex)
@@ -497,13 +516,13 @@ def _eigenpair_near(A, shift, start, omega_ref):
     lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
     c = x.copy()                                   # c^H x = 1
     for _ in builtins.range(PAIR_STEPS):
-        step = _bordered_solve(A, x, lam, c)
+        step = _bordered_solve(A, x, lam, c, dA)
         if step is None:
             return None
-        p, alpha = step
+        p, alpha, beta = step
         x, lam = x + p, lam + alpha
         if np.linalg.norm(p) <= PAIR_TOL * np.linalg.norm(x) and abs(alpha) <= PAIR_TOL * max(abs(lam), omega_ref):
-            return x, lam
+            return x, lam, beta
     return None
 
 
@@ -526,8 +545,10 @@ def _predicted(known, value):
 
 
 def _secant_critical(bracket, g_lo, g_hi):
-    """The critical value from the branch's eigenvalues alone: inverse
-    quadratic interpolation of ``Re(lambda(P)) = 0`` (:func:`_next_root`;
+    """The critical value from the branch's eigenvalues: Newton's method on
+    ``Re(lambda(P)) = 0`` where ``dA/dP`` is exact in the grid's coordinates
+    (:meth:`_Bracket.state_derivative`; ``dlambda/dP`` from the bordered
+    system), else inverse quadratic interpolation (:func:`_next_root`;
     Brent's method without its bisection and tolerance steps), the branch's
     eigenvalue at each P the one nearest its prediction from the points
     known (:func:`_predicted`, :func:`_eigenpair_near`): one state matrix
@@ -555,19 +576,22 @@ def _secant_critical(bracket, g_lo, g_hi):
     x = bracket.start_vector(t)
     for _ in builtins.range(CRITICAL_STEPS):
         A = bracket.sweep.matrices([value])[0]
-        pair = _eigenpair_near(A, _predicted(known, value), x, bracket.omega_ref)
+        pair = _eigenpair_near(A, _predicted(known, value), x, bracket.omega_ref, bracket.state_derivative(value))
         if pair is None:
             return None
-        x, lam = pair
+        x, lam, beta = pair
         known.append((value, lam))
         if lam.real < 0.0:
             below = value
         else:
             above = value
-        following = _next_root([(p, l.real) for p, l in known])
+        inside = (min(below, above), max(below, above))
+        following = value - lam.real / beta.real if beta is not None and beta.real != 0.0 else None
+        if following is None or not inside[0] <= following <= inside[1]:     # no Newton step: interpolate
+            following = _next_root([(p, l.real) for p, l in known])
         if abs(following - value) <= CRITICAL_VTOL * scale:
             break
-        if not min(below, above) < following < max(below, above):
+        if not inside[0] < following < inside[1]:
             return None
         value = following
     else:
