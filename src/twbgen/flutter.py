@@ -8,8 +8,9 @@ decompositions and its tracking costs computed in batches (:func:`_track_costs`)
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
-which is refined on that branch (:func:`_refine`): inverse quadratic
-interpolation of its growth rate to 1e-8 relative, its eigenvalue at each
+which is refined on that branch (:func:`_refine`): Newton steps (exact
+``dA/dP``: the speed-affine split) or inverse quadratic interpolation on its
+growth rate to 1e-8 relative, its eigenvalue at each
 point by inverse iteration and Newton's method on the bordered eigen-system
 ``(A - lambda I) x = 0``, ``c^H x = 1`` instead of a full eigen-decomposition,
 checked by one full eigen-decomposition at the point accepted; Brent's
@@ -610,10 +611,10 @@ def _secant_critical(bracket, g_lo, g_hi):
 def _refine(bracket, grid_lo, grid_hi, smooth=True):
     """The critical value in the bracket and the branch's eigenvalue there:
     ``Re(lambda) = 0`` of the branch re-identified at the bracket's ends
-    (:meth:`_Bracket.growth_at`), by interpolation of the branch's
-    eigenvalues, each from inverse iteration and Newton's method on the
-    bordered eigen-system (:func:`_secant_critical`; not where A jumps along
-    P: the mixed model's regions following the operating point) and, where
+    (:meth:`_Bracket.growth_at`), by Newton steps or interpolation on the
+    branch's eigenvalues, each from inverse iteration and Newton's method on
+    the bordered eigen-system (:func:`_secant_critical`; not where A jumps
+    along P: the mixed model's regions following the operating point) and, where
     that fails, by Brent's method to 1e-6 relative; by linear interpolation of
     the grid's growth rates ``grid_lo, grid_hi`` if the re-identified branch
     does not change sign."""
