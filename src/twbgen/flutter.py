@@ -10,14 +10,13 @@ branches are those of point-by-point tracking.  The first grid interval in which
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
 which is refined on that branch (:func:`_refine`): Newton steps (exact
 ``dA/dP``: the speed-affine split) or inverse quadratic interpolation on its
-growth rate to 1e-8 relative, its eigenvalue at each
-point by inverse iteration and Newton's method on the bordered eigen-system
+growth rate, to 1e-8 relative, its eigenvalue at each point by inverse
+iteration and Newton's method on the bordered eigen-system
 ``(A - lambda I) x = 0``, ``c^H x = 1`` instead of a full eigen-decomposition,
-checked by one full eigen-decomposition at the point accepted; Brent's
-method (1e-6 relative, a full eigen-decomposition per step) where that
-fails.  Zero frequency there is divergence, non-zero
-flutter; the branch is labelled with the structural mode it grew from
-(``1F``, ``1T``, ...).
+checked by one full eigen-decomposition at the point accepted; Brent's method
+(1e-6 relative, a full eigen-decomposition per step) where that fails.  Zero
+frequency there is divergence, non-zero flutter; the branch is labelled with
+the structural mode it grew from (``1F``, ``1T``, ...).
 """
 from __future__ import annotations
 
