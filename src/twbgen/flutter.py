@@ -8,7 +8,13 @@ decompositions and its tracking costs computed in batches (:func:`_track_costs`)
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
-which is refined by Brent's method on that branch to 1e-4 relative.  Zero
+which is refined on that branch (:func:`_refine`): Newton steps (exact
+``dA/dP``: the speed-affine split) or inverse quadratic interpolation on its
+growth rate, to 1e-8 relative, its eigenvalue at each point by inverse
+iteration and Newton's method on the bordered eigen-system
+``(A - lambda I) x = 0``, ``c^H x = 1`` instead of a full eigen-decomposition,
+checked by one full eigen-decomposition at the point accepted; Brent's method
+(1e-6 relative, a full eigen-decomposition per step) where that fails.  Zero
 frequency there is divergence, non-zero flutter; the branch is labelled with
 the structural mode it grew from (``1F``, ``1T``, ...).
 """
@@ -204,22 +210,38 @@ def _track_costs(lam0, vec0, lam, vec, products_only=False):
     else ``lam[j - 1]``) by eigenvalue ``c`` of point ``j + 1`` (``lam[j]``):
     ``1 - MAC`` plus ``0.1 |delta lambda| / max(1, |lambda|max)``, as
     :func:`track`, for all steps with one batched matrix product; and the
-    products ``prev_vec^H vec`` themselves (only those if ``products_only``)."""
-    prev_vec = np.conj(np.concatenate([vec0[None], vec[:-1]]))
+    products ``prev_vec^H vec`` themselves (only those if ``products_only``).
+
+    The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
+    normalises them, ``solve`` once more): the MAC's denominator
+    ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
+    differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
+    (:func:`_assignments`).  The costs are built in place in two float
+    arrays: ``1 + w |delta lambda| - Re(prod)^2 - Im(prod)^2``."""
+    steps = vec.shape[0]
+    prev_vec = np.empty_like(vec)            # conjugated eigenvectors of the previous points
+    prev_lam = np.empty_like(lam)
+    if steps:
+        np.conjugate(vec0, out=prev_vec[0])
+        np.conjugate(vec[:-1], out=prev_vec[1:])
+        prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
     prod = np.matmul(prev_vec.transpose(0, 2, 1), vec)
     if products_only:
         return None, prod
-    prev_lam = np.concatenate([lam0[None], lam[:-1]])
-    num = prod.real ** 2 + prod.imag ** 2
-
-    def sq(v):
-        return np.sum(v.real ** 2 + v.imag ** 2, 1)
-    den = sq(prev_vec)[:, :, None] * sq(vec)[:, None, :]
-    mac = num / np.maximum(den, np.finfo(float).tiny)
-    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1))
-    d = prev_lam[:, :, None] - lam[:, None, :]
-    dist = np.sqrt(d.real ** 2 + d.imag ** 2)
-    return (1.0 - mac) + (0.1 / scale)[:, None, None] * dist, prod
+    cost = np.subtract(prev_lam.real[:, :, None], lam.real[:, None, :])
+    np.multiply(cost, cost, out=cost)
+    part = np.subtract(prev_lam.imag[:, :, None], lam.imag[:, None, :])
+    np.multiply(part, part, out=part)
+    cost += part
+    np.sqrt(cost, out=cost)                                     # |delta lambda|
+    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
+    cost *= (0.1 / scale)[:, None, None]
+    cost += 1.0
+    np.multiply(prod.real, prod.real, out=part)                 # - MAC
+    cost -= part
+    np.multiply(prod.imag, prod.imag, out=part)
+    cost -= part
+    return cost, prod
 
 
 def _assignments(cost):
@@ -227,14 +249,18 @@ def _assignments(cost):
     it is certain: the row minima are distinct columns and each is cheaper
     than the row's next column by more than ``TIE_MARGIN``; ``-1`` rows
     elsewhere (ties and collisions: :func:`track` decides those).  The
-    batched costs equal :func:`track`'s to round-off (the column sums of
-    ``|v|^2`` depend on the memory layout by an ulp), far below the margin, so
-    the choices are the same."""
+    batched costs equal :func:`track`'s to round-off (~1e-15, see
+    :func:`_track_costs`), far below the margin, so the choices are the same.
+    The margin test counts, per step, the entries within ``TIE_MARGIN`` of
+    their row's minimum: exactly one per row (the minimum itself) when every
+    row's next column is farther than the margin."""
     cols = np.argmin(cost, axis=2)
-    ok = np.all(np.diff(np.sort(cols, axis=1), axis=1) != 0, axis=1)
+    ordered = np.sort(cols, axis=1)
+    ok = np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
     if cost.shape[2] > 1 and ok.any():
-        two = np.partition(cost[ok], 1, axis=2)
-        ok[ok] = np.all(two[:, :, 1] - two[:, :, 0] > TIE_MARGIN, axis=1)
+        sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
+        near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= TIE_MARGIN
+        ok[ok] = near.reshape(near.shape[0], -1).sum(axis=1) == cost.shape[1]
     cols[~ok] = -1
     return cols
 
@@ -290,40 +316,16 @@ def switch_mask(case, vary, value):
     return struct.z, compressible_mask(c, struct.z, mach)
 
 
-def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", modes=None, progress=False,
-            switch="follow"):
-    """Linear stability along ``vary`` over ``range``; see the module docstring.
-
-    ``switch`` (mixed model): ``"follow"`` re-evaluates the incompressible and
-    compressible regions at every operating point; ``"fixed"`` takes them from
-    a first incompressible (Wagner) solution at its critical point and keeps
-    them along the sweep, as the thesis does (5.2.6.2)."""
-    lo, hi = float(range[0]), float(range[1])
-    check_vary(case, vary, lo, hi)
-    if switch not in ("follow", "fixed"):
-        raise CaseError(f"--switch: expected 'follow' or 'fixed', got {switch!r}")
-    fixed = None
-    if switch == "fixed" and case.aero.model == "mixed":
-        first = flutter(case.with_overrides({"aero.model": "wagner"}), vary, (lo, hi), points, route, modes)
-        if first.critical is None:
-            raise NumericalError("--switch fixed: the incompressible solution finds no instability in the "
-                                 "range, so there is no operating point to fix the switch at")
-        fixed = switch_mask(case, vary, first.critical)[1]
-    sweep = _Sweep(case, vary, route, modes, compressible=fixed)
-    values = np.linspace(lo, hi, int(points))
-    # structural labels at the first point
-    struct0 = sweep.struct or sweep.structure_at(values[0])
-    m = int(modes or case.solver.modes)
-    w2, phi = sweep.model.fixed_modes if sweep.model.fixed_modes is not None and sweep.model.modes == m \
-        else structural_modes(struct0, m)
-    struct_labels = label_modes(energy_fractions(struct0, phi))
-    omega_ref = math.sqrt(max(w2[0], 1e-30))
-    # The grid, solved in chunks of stacked eigen-decompositions and tracked
-    # by eigenvector correlation.  ``raw[j]`` are point j's eigenvalues in
-    # LAPACK's order, ``perm[j][b]`` the one that continues branch b (branch
-    # b = eigenvalue b of the first point).  The assignment of a step does not
-    # depend on the order of its rows, so the steps are solved on the raw
-    # orders, all of a chunk at once, and composed afterwards.
+def _track_grid(sweep, values, omega_ref, progress=False):
+    """The grid along P, solved in chunks of stacked eigen-decompositions and
+    tracked by eigenvector correlation: ``raw[j]`` are point j's eigenvalues
+    in LAPACK's order, ``perm[j][b]`` the one that continues branch b (branch
+    b = eigenvalue b of the first point); ``kept_vec`` the raw eigenvectors of
+    point 0 and of the first unstable point and its predecessor.  The
+    assignment of a step does not depend on the order of its rows, so the
+    steps are solved on the raw orders, all of a chunk at once, and composed
+    afterwards."""
+    vary = sweep.vary
     count = values.size
     raw = perm = None
     kept_vec = {}        # raw eigenvectors of point 0 and of the first unstable point and its predecessor
@@ -381,6 +383,285 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
             _progress.update(f"flutter: {stop}/{count} {vary} = {block[-1]:.4g}")
     if progress:
         _progress.finish()
+    return raw, perm, kept_vec
+
+
+# Refinement of the critical point (:func:`_secant_critical`): the critical
+# value is accepted when the next step is below CRITICAL_VTOL of the bracket's
+# larger end (Brent's method, the fallback, stops at 1e-6), in at most
+# CRITICAL_STEPS state matrices.  The branch's eigenpair at each: INVERSE_STEPS
+# shifted inverse iterations, then Newton's method on the bordered system
+# (at most PAIR_STEPS steps, until a correction is below PAIR_TOL relative;
+# applied, it leaves ~its square).
+CRITICAL_VTOL = 1e-8
+CRITICAL_STEPS = 6
+INVERSE_STEPS = 1
+PAIR_STEPS = 6
+PAIR_TOL = 1e-6
+# Checks at the accepted point: distance of the eigenvalue that the full
+# decomposition assigns to the branch from the iterated one (fraction of
+# max(|lambda|, omega_ref)), and 1 - MAC of their eigenvectors.
+PAIR_MATCH = 1e-8
+
+
+class _Bracket:
+    """The grid interval ``[values[i], values[i + 1]]`` in which the tracked
+    branch's growth rate changes sign, with the branch's eigenpairs at both
+    ends and the eigen-decompositions solved in it, by parameter value."""
+
+    def __init__(self, sweep, values, i, lam_ends, raw_ends, vec_ends, cols, omega_ref):
+        self.sweep, self.values, self.i, self.omega_ref = sweep, values, i, omega_ref
+        self.lo, self.hi = float(values[i]), float(values[i + 1])
+        self.lam_lo, self.lam_hi = lam_ends
+        self.ref_vec = vec_ends[0][:, cols[0]]          # the branch at the lower end
+        self.hi_vec = vec_ends[1][:, cols[1]]
+        # the bracket's ends are grid points: their solves are reused
+        self.solved = {self.lo: (raw_ends[0], vec_ends[0]), self.hi: (raw_ends[1], vec_ends[1])}
+        self.chosen = {}                                # growth_at's answers, by value
+
+    def fraction(self, value):
+        values, i = self.values, self.i
+        return (value - values[i]) / (values[i + 1] - values[i])
+
+    def guess(self, value):
+        """The branch's eigenvalue interpolated linearly between the ends."""
+        return self.lam_lo + self.fraction(value) * (self.lam_hi - self.lam_lo)
+
+    def growth_at(self, value):
+        """Re(lambda) of the tracked branch and lambda: the eigenvalue whose
+        vector correlates best with the branch's, near the interpolated
+        eigenvalue (one full eigen-decomposition at ``value``, kept)."""
+        value = float(value)
+        if value in self.chosen:
+            return self.chosen[value]
+        if value not in self.solved:
+            self.solved[value] = self.sweep.eigenpairs(value)
+        l2, v2 = self.solved[value]
+        guess = self.guess(value)
+        cost = (1.0 - _mac(self.ref_vec[:, None], v2)[0]) + np.abs(l2 - guess) / max(abs(guess), self.omega_ref)
+        j = int(np.argmin(cost))
+        self.chosen[value] = l2[j].real, l2[j], v2[:, j]
+        return self.chosen[value]
+
+    def start_vector(self, t):
+        """The branch's eigenvector interpolated between the ends, the upper
+        one turned to the phase of the lower one."""
+        phase = np.vdot(self.hi_vec, self.ref_vec)
+        hi = self.hi_vec * (phase / abs(phase)) if abs(phase) > 0.0 else self.hi_vec
+        return (1.0 - t) * self.ref_vec + t * hi
+
+    def state_derivative(self, value):
+        """``dA/dP`` at ``value`` where it is exact and in the coordinates of
+        the grid: a speed sweep with the speed-affine split (fixed modal
+        basis), ``A = A0 + s A1 + s^2 A2``, ``s = U / U_ref``, so
+        ``dA/dU = (A1 + 2 s A2) / U_ref``; ``None`` elsewhere."""
+        model = self.sweep.model
+        if self.sweep.vary != "speed" or model.affine is None \
+                or model.point(value)["omega"] != model.base["omega"]:
+            return None
+        U_ref, (_, A1, A2) = model.affine
+        return (A1 + (2.0 * value / U_ref) * A2) / U_ref
+
+
+def _bordered_solve(A, x, lam, c, dA=None):
+    """Newton's correction ``(p, alpha)`` of the eigenpair ``(x, lambda)`` of
+    ``A`` on the bordered system ``(A - lambda I) x = 0``, ``c^H x = 1``:
+    with ``M = [[A - lambda I, -x], [c^H, 0]]`` (nonsingular at a simple
+    eigenvalue; quadratic convergence), ``M [p; alpha] = [-(A x - lambda x); 1 - c^H x]``;
+    and, given ``dA = dA/dP``, ``beta = dlambda/dP`` from
+    ``M [q; beta] = [-dA x; 0]`` (else ``None``).  ``None`` where ``M`` is
+    singular."""
+    n = x.size
+    M = np.empty((n + 1, n + 1), dtype=complex)
+    M[:n, :n] = A
+    M[np.arange(n), np.arange(n)] -= lam
+    M[:n, n] = -x
+    M[n, :n] = np.conj(c)
+    M[n, n] = 0.0
+    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex)
+    rhs[:n, 0] = lam * x - A @ x
+    rhs[n, 0] = 1.0 - np.vdot(c, x)
+    if dA is not None:
+        rhs[:n, 1] = -(dA @ x)
+    try:
+        sol = np.linalg.solve(M, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(sol)):
+        return None
+    return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
+
+
+def _eigenpair_near(A, shift, start, omega_ref, dA=None):
+    """The eigenpair of ``A`` whose eigenvalue is nearest ``shift``: shifted
+    inverse iteration from ``start`` (``INVERSE_STEPS`` solves with
+    ``A - shift I``; any start vector that is not deficient in the wanted
+    one, whatever basis it came from), the Rayleigh quotient, then Newton's
+    method on the bordered system (:func:`_bordered_solve`), with
+    ``dlambda/dP`` if ``dA = dA/dP`` is given (else ``None``).  Only the
+    matrix at one P is used: nothing assumes that the state coordinates are
+    continuous in P (the modal basis of a rotor-speed sweep is solved anew
+    at each P).  ``None`` if it does not converge."""
+    shifted = A.astype(complex)
+    shifted.flat[::A.shape[0] + 1] -= shift
+    x = np.asarray(start, dtype=complex)
+    try:
+        for _ in builtins.range(INVERSE_STEPS):
+            x = np.linalg.solve(shifted, x)
+            x /= np.linalg.norm(x)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(x)):
+        return None
+    lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
+    c = x.copy()                                   # c^H x = 1
+    for _ in builtins.range(PAIR_STEPS):
+        step = _bordered_solve(A, x, lam, c, dA)
+        if step is None:
+            return None
+        p, alpha, beta = step
+        x, lam = x + p, lam + alpha
+        if np.linalg.norm(p) <= PAIR_TOL * np.linalg.norm(x) and abs(alpha) <= PAIR_TOL * max(abs(lam), omega_ref):
+            return x, lam, beta
+    return None
+
+
+def _next_root(points):
+    """The zero of ``Re(lambda)`` over P by inverse quadratic interpolation
+    through the three points ``(P, Re lambda)`` of least ``|Re lambda|``
+    (secant through two where their growth rates are not distinct)."""
+    (p0, g0), (p1, g1), (p2, g2) = sorted(points, key=lambda pg: abs(pg[1]))[:3]
+    if g0 != g1 and g0 != g2 and g1 != g2:
+        return (p0 * g1 * g2 / ((g0 - g1) * (g0 - g2)) + p1 * g0 * g2 / ((g1 - g0) * (g1 - g2))
+                + p2 * g0 * g1 / ((g2 - g0) * (g2 - g1)))
+    return p0 - g0 * (p1 - p0) / (g1 - g0) if g1 != g0 else p0
+
+
+def _predicted(known, value):
+    """The branch's eigenvalue at ``value`` interpolated (or extrapolated)
+    linearly from the two known points ``(P, lambda)`` nearest it."""
+    (p0, l0), (p1, l1) = sorted(known, key=lambda pl: abs(pl[0] - value))[:2]
+    return l0 + (value - p0) * (l1 - l0) / (p1 - p0)
+
+
+def _secant_critical(bracket, g_lo, g_hi):
+    """The critical value from the branch's eigenvalues: Newton's method on
+    ``Re(lambda(P)) = 0`` where ``dA/dP`` is exact in the grid's coordinates
+    (:meth:`_Bracket.state_derivative`; ``dlambda/dP`` from the bordered
+    system), else inverse quadratic interpolation (:func:`_next_root`;
+    Brent's method without its bisection and tolerance steps), the branch's
+    eigenvalue at each P the one nearest its prediction from the points
+    known (:func:`_predicted`, :func:`_eigenpair_near`): one state matrix
+    and a few linear solves per P instead of a full eigen-decomposition.
+    Started from the grid: the bracket's ends and P where their growth
+    rates interpolate to zero.
+
+    Accepted, at the last P solved, when the next step is below
+    ``CRITICAL_VTOL`` and the point is the tracked branch's: every P inside
+    the sign change found so far; one full eigen-decomposition there, whose
+    eigenvalue for the branch (the choice of :meth:`_Bracket.growth_at`,
+    MAC with the branch's vector and distance to the interpolated
+    eigenvalue, as for Brent's method) is the iterated one, its eigenvector
+    too, and whose growth rate over the last secant slope is below
+    ``CRITICAL_VTOL`` too.  Tried only where that choice at both ends is
+    the tracked eigenvalue.  ``None`` otherwise (Brent's method decides)."""
+    lo, hi = bracket.lo, bracket.hi
+    if bracket.growth_at(lo)[1] != bracket.lam_lo or bracket.growth_at(hi)[1] != bracket.lam_hi:
+        return None
+    scale = max(abs(lo), abs(hi))
+    known = [(lo, complex(bracket.lam_lo)), (hi, complex(bracket.lam_hi))]
+    below, above = lo, hi                          # Re(lambda) < 0 at ``below``, > 0 at ``above``
+    t = -g_lo / (g_hi - g_lo)
+    value = lo + t * (hi - lo)
+    x = bracket.start_vector(t)
+    for _ in builtins.range(CRITICAL_STEPS):
+        A = bracket.sweep.matrices([value])[0]
+        pair = _eigenpair_near(A, _predicted(known, value), x, bracket.omega_ref, bracket.state_derivative(value))
+        if pair is None:
+            return None
+        x, lam, beta = pair
+        known.append((value, lam))
+        if lam.real < 0.0:
+            below = value
+        else:
+            above = value
+        inside = (min(below, above), max(below, above))
+        following = value - lam.real / beta.real if beta is not None and beta.real != 0.0 else None
+        if following is None or not inside[0] <= following <= inside[1]:     # no Newton step: interpolate
+            following = _next_root([(p, l.real) for p, l in known])
+        if abs(following - value) <= CRITICAL_VTOL * scale:
+            break
+        if not inside[0] < following < inside[1]:
+            return None
+        value = following
+    else:
+        return None
+    (p1, l1), (p2, l2) = sorted(known[:-1], key=lambda pl: abs(pl[0] - value))[0], known[-1]
+    slope = (l2.real - l1.real) / (p2 - p1)
+    bracket.solved[value] = tuple(a[0] for a in bracket.sweep.solve(A[None], [value]))
+    _, lam_full, vec_full = bracket.growth_at(value)
+    if abs(lam_full - lam) > PAIR_MATCH * max(abs(lam), bracket.omega_ref) \
+            or _mac(x[:, None], vec_full[:, None])[0, 0] < 1.0 - PAIR_MATCH \
+            or not abs(lam_full.real) <= 2.0 * CRITICAL_VTOL * scale * abs(slope):
+        return None
+    return value
+
+
+def _refine(bracket, grid_lo, grid_hi, smooth=True):
+    """The critical value in the bracket and the branch's eigenvalue there:
+    ``Re(lambda) = 0`` of the branch re-identified at the bracket's ends
+    (:meth:`_Bracket.growth_at`), by Newton steps or interpolation on the
+    branch's eigenvalues, each from inverse iteration and Newton's method on
+    the bordered eigen-system (:func:`_secant_critical`; not where A jumps
+    along P: the mixed model's regions following the operating point) and, where
+    that fails, by Brent's method to 1e-6 relative; by linear interpolation of
+    the grid's growth rates ``grid_lo, grid_hi`` if the re-identified branch
+    does not change sign."""
+    lo, hi = bracket.lo, bracket.hi
+    # The critical point is Re(lambda) = 0 of the branch.  GROWTH_TOL only
+    # decides which grid points count as unstable (round-off of neutral
+    # modes); refining its threshold instead of zero put weak branches late
+    # (the -45 deg 1C branch: 96.30 m/s for a zero at 94.24 m/s).
+    g_lo, g_hi = bracket.growth_at(lo)[0], bracket.growth_at(hi)[0]
+    if g_lo < 0.0 < g_hi:
+        p_crit = _secant_critical(bracket, g_lo, g_hi) if smooth else None
+        if p_crit is None:
+            p_crit = brentq(lambda v: bracket.growth_at(v)[0], bracket.values[bracket.i],
+                            bracket.values[bracket.i + 1], xtol=1e-6 * abs(hi), rtol=1e-6)
+    else:   # the branch was re-identified differently: interpolate the grid values
+        p_crit = float(lo + (hi - lo) * (-grid_lo) / (grid_hi - grid_lo))
+    return p_crit, bracket.growth_at(p_crit)[1]
+
+
+def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", modes=None, progress=False,
+            switch="follow"):
+    """Linear stability along ``vary`` over ``range``; see the module docstring.
+
+    ``switch`` (mixed model): ``"follow"`` re-evaluates the incompressible and
+    compressible regions at every operating point; ``"fixed"`` takes them from
+    a first incompressible (Wagner) solution at its critical point and keeps
+    them along the sweep, as the thesis does (5.2.6.2)."""
+    lo, hi = float(range[0]), float(range[1])
+    check_vary(case, vary, lo, hi)
+    if switch not in ("follow", "fixed"):
+        raise CaseError(f"--switch: expected 'follow' or 'fixed', got {switch!r}")
+    fixed = None
+    if switch == "fixed" and case.aero.model == "mixed":
+        first = flutter(case.with_overrides({"aero.model": "wagner"}), vary, (lo, hi), points, route, modes)
+        if first.critical is None:
+            raise NumericalError("--switch fixed: the incompressible solution finds no instability in the "
+                                 "range, so there is no operating point to fix the switch at")
+        fixed = switch_mask(case, vary, first.critical)[1]
+    sweep = _Sweep(case, vary, route, modes, compressible=fixed)
+    values = np.linspace(lo, hi, int(points))
+    # structural labels at the first point
+    struct0 = sweep.struct or sweep.structure_at(values[0])
+    m = int(modes or case.solver.modes)
+    w2, phi = sweep.model.fixed_modes if sweep.model.fixed_modes is not None and sweep.model.modes == m \
+        else structural_modes(struct0, m)
+    struct_labels = label_modes(energy_fractions(struct0, phi))
+    omega_ref = math.sqrt(max(w2[0], 1e-30))
+    raw, perm, kept_vec = _track_grid(sweep, values, omega_ref, progress)
     tracked = np.take_along_axis(raw, perm, axis=1)          # [point, branch]
     system = sweep.model.system(values[0])
     keep, keep_labels, labels = structural_branches(system, raw[0], kept_vec[0], struct_labels, phi, omega_ref)
@@ -418,36 +699,11 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     if critical is None:
         return FlutterResult("none", critical=None, frequency_hz=None, frequency_rad_s=None, mode=None, **base)
     i, k = critical
-    ref_vec = kept_vec[i][:, perm[i, k]]
-
-    lam_lo, lam_hi = tracked[i, k], tracked[i + 1, k]
-    # eigen-decompositions by parameter value: the bracket's ends are grid
-    # points, and Brent's method returns a point it has evaluated
-    solved = {float(values[j]): (raw[j], kept_vec[j]) for j in (i, i + 1)}
-
-    def growth_at(value):
-        """Re(lambda) of the tracked branch: the eigenvalue whose vector
-        correlates best with the branch's, near the interpolated eigenvalue."""
-        value = float(value)
-        if value not in solved:
-            solved[value] = sweep.eigenpairs(value)
-        l2, v2 = solved[value]
-        t = (value - values[i]) / (values[i + 1] - values[i])
-        guess = lam_lo + t * (lam_hi - lam_lo)
-        cost = (1.0 - _mac(ref_vec[:, None], v2)[0]) + np.abs(l2 - guess) / max(abs(guess), omega_ref)
-        j = int(np.argmin(cost))
-        return l2[j].real, l2[j]
-    # The critical point is Re(lambda) = 0 of the branch.  GROWTH_TOL only
-    # decides which grid points count as unstable (round-off of neutral
-    # modes); refining its threshold instead of zero put weak branches late
-    # (the -45 deg 1C branch: 96.30 m/s for a zero at 94.24 m/s).
-    g_lo, g_hi = growth_at(values[i])[0], growth_at(values[i + 1])[0]
-    if g_lo < 0.0 < g_hi:
-        p_crit = brentq(lambda v: growth_at(v)[0], values[i], values[i + 1],
-                        xtol=1e-6 * abs(values[i + 1]), rtol=1e-6)
-    else:   # the branch was re-identified differently: interpolate the grid values
-        p_crit = float(values[i] + (values[i + 1] - values[i]) * (-growth[i, k]) / (growth[i + 1, k] - growth[i, k]))
-    lam_c = growth_at(p_crit)[1]
+    bracket = _Bracket(sweep, values, i, (tracked[i, k], tracked[i + 1, k]),
+                       (raw[i], raw[i + 1]), (kept_vec[i], kept_vec[i + 1]),
+                       (perm[i, k], perm[i + 1, k]), omega_ref)
+    p_crit, lam_c = _refine(bracket, growth[i, k], growth[i + 1, k],
+                            smooth=not (case.aero.model == "mixed" and fixed is None))
     if case.aero.model == "mixed":
         zq, mask = sweep.model.switch_mask(p_crit) if fixed is None else (sweep.struct_z(), fixed)
         base["switch_point_m"] = float(zq[mask].min()) if mask.any() else None
