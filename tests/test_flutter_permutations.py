@@ -106,8 +106,17 @@ def test_permutations_equal_point_by_point(bench_grid):
     if index == 1:
         pytest.skip("repeated lag eigenvalues: ties decided by round-off (module docstring)")
     raw_ref, perm_ref = _permutations_point_by_point(sweep, values)
-    assert np.array_equal(raw, raw_ref)
-    assert np.array_equal(perm, perm_ref)
+    if sweep.model.strips is not None:
+        # rotating strips: one point's matrix equals the stacked one to
+        # round-off (test_flutter_batched), so LAPACK may list the
+        # eigenvalues in another order; every branch must still follow the
+        # same eigenvalues
+        tracked = np.take_along_axis(raw, perm, axis=1)
+        tracked_ref = np.take_along_axis(raw_ref, perm_ref, axis=1)
+        np.testing.assert_allclose(tracked, tracked_ref, rtol=0, atol=1e-11 * np.abs(raw_ref).max())
+    else:
+        assert np.array_equal(raw, raw_ref)
+        assert np.array_equal(perm, perm_ref)
 
 
 def test_margin_test_equals_partition():
