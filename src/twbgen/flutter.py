@@ -23,6 +23,7 @@ from __future__ import annotations
 import builtins
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
@@ -178,6 +179,9 @@ class _Sweep:
             raise NumericalError(f"non-finite eigenvalues at {self.vary} = {values[int(np.argmin(finite))]:g}")
         if lam.dtype.kind != "c":      # every eigenvalue real at every point
             lam, vec = lam.astype(complex), vec.astype(complex)
+        # LAPACK's vectors have unit norm to a few ulp; normalised once more,
+        # as the branches of coalescing roots were tracked (their ties are
+        # decided at that level)
         vec = vec / np.linalg.norm(vec, axis=1, keepdims=True)
         return lam, vec
 
@@ -195,6 +199,13 @@ class _Sweep:
         matrix of :meth:`matrices`, without the system around it)."""
         lam, vec = self.solve(self.matrices([value]), [value])
         return lam[0], vec[0]
+
+
+class _Coordinates(NamedTuple):
+    """What :func:`structural_branches` needs of a system: the route's basis
+    and the number of structural unknowns of the state."""
+    basis: np.ndarray
+    n_struct: int
 
 
 def _mac(a, b, prod=None):
@@ -654,17 +665,24 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
         fixed = switch_mask(case, vary, first.critical)[1]
     sweep = _Sweep(case, vary, route, modes, compressible=fixed)
     values = np.linspace(lo, hi, int(points))
-    # structural labels at the first point
+    # structural labels at the first point (the modal route's basis there is
+    # those modes: the model's, not solved again)
     struct0 = sweep.struct or sweep.structure_at(values[0])
     m = int(modes or case.solver.modes)
-    w2, phi = sweep.model.fixed_modes if sweep.model.fixed_modes is not None and sweep.model.modes == m \
-        else structural_modes(struct0, m)
+    basis0 = sweep.model.basis(values[0])
+    if sweep.model.fixed_modes is not None and sweep.model.modes == m:
+        w2, phi = sweep.model.fixed_modes
+    elif route == "modal" and sweep.model.modes == m:
+        phi = basis0
+        w2 = np.einsum("ik,ij,jk->k", phi, struct0.K, phi)
+    else:
+        w2, phi = structural_modes(struct0, m)
     struct_labels = label_modes(energy_fractions(struct0, phi))
     omega_ref = math.sqrt(max(w2[0], 1e-30))
     raw, perm, kept_vec = _track_grid(sweep, values, omega_ref, progress)
     tracked = np.take_along_axis(raw, perm, axis=1)          # [point, branch]
-    system = sweep.model.system(values[0])
-    keep, keep_labels, labels = structural_branches(system, raw[0], kept_vec[0], struct_labels, phi, omega_ref)
+    keep, keep_labels, labels = structural_branches(_Coordinates(basis0, basis0.shape[1]), raw[0], kept_vec[0],
+                                                    struct_labels, phi, omega_ref)
     growth = tracked.real
     freq = np.abs(tracked.imag)
     # The critical branch: the first sign change of Re(lambda) along the grid
@@ -672,12 +690,11 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     critical = None
     mags = np.abs(tracked)
     unstable = growth > GROWTH_TOL * np.maximum(mags, omega_ref)
-    for i in builtins.range(values.size - 1):
+    steps = np.flatnonzero(np.any(~unstable[:-1] & unstable[1:], axis=1))
+    if steps.size:
+        i = int(steps[0])
         crossing = np.flatnonzero(~unstable[i] & unstable[i + 1])
-        if crossing.size:
-            k = int(crossing[np.argmax(growth[i + 1, crossing])])
-            critical = (i, k)
-            break
+        critical = (i, int(crossing[np.argmax(growth[i + 1, crossing])]))
     result_branches = keep
     br_labels = keep_labels
     branch_of = dict(zip(keep, keep_labels))
