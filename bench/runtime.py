@@ -1,13 +1,15 @@
 """Runtime benchmark (``make bench``), issue 12: ratios in the same process,
-one BLAS thread, best of 3 (sweep and bare solves interleaved), never asserted
-wall-clock times.
+one BLAS thread, best of 5 for the sweeps (sweep and bare solves
+interleaved), 3 elsewhere; never asserted wall-clock times.
 
 * flutter sweeps (``twbgen.flutter``, the whole call: model preparation,
   grid, tracking and refinement) against the bare eigen-solves
   (``numpy.linalg.eig``, one call per matrix) of the same state matrices:
   the grid's (``grid``, the issue's definition) and every matrix the sweep
   solves, refinement steps included (``all``); every solve of the sweep goes
-  through ``_Sweep.solve`` (stacked), where they are recorded.  Cases: Table 4-3 wing speed sweep (Wagner, 53 points),
+  through ``_Sweep.solve`` (stacked), where they are recorded.  Where the
+  grid is small, also at 4x the points: the sweep's fixed cost and its cost
+  per point against the eigen-solve's.  Cases: Table 4-3 wing speed sweep (Wagner, 53 points),
   Table 4-12 wing Mach sweep (indicial, 200 points), NREL 5-MW rotor-speed
   sweep (``nrel5mw_flutter``, Wagner, 41 points);
 * bifurcations (``twbgen.bifurcation``, the whole call: checks, the
@@ -70,30 +72,52 @@ def sweeps():
     ], fl
 
 
-def bench_sweep(name, case, vary, rng, points, fl):
+def _grid_matrices(fl, case, vary, rng, points):
+    """The state matrices the sweep solves (recorded at ``_Sweep.solve``):
+    ``(all of them, the grid's)``, and the sweep's result."""
     solved = []
     original = fl._Sweep.solve
 
     def recording(self, A, values):       # every eigen-solve of the sweep goes through _Sweep.solve
         solved.extend(np.array(a) for a in A)
         return original(self, A, values)
-    fl.flutter(case, vary, rng, points)                  # compile / warm up
     fl._Sweep.solve = recording
     try:
         result = fl.flutter(case, vary, rng, points)
     finally:
         fl._Sweep.solve = original
-    grid = solved[:points]
+    return solved, solved[:points], result
+
+
+def bench_sweep(name, case, vary, rng, points, fl, repeat=5, scale=4):
+    """The sweep against the bare eigen-solves of its matrices, best of
+    ``repeat`` interleaved; and, where the grid is small, the same at
+    ``scale`` times the points, which splits the sweep's cost into a fixed
+    part and a part per point (to compare with the eigen-solve's)."""
+    fl.flutter(case, vary, rng, points)                  # compile / warm up
+    solved, grid, result = _grid_matrices(fl, case, vary, rng, points)
     # interleaved, so that the sweep and its bare solves see the same load
-    # of a shared machine; best of 3 of each
+    # of a shared machine
     sweep, bare_grid, bare_all = interleaved_best_of([
         lambda: fl.flutter(case, vary, rng, points),
         lambda: [np.linalg.eig(A) for A in grid],
-        lambda: [np.linalg.eig(A) for A in solved]])
-    return {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],
-            "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
-            "ratio_grid": sweep / bare_grid, "ratio_all": sweep / bare_all,
-            "critical": result.critical, "instability": result.instability}
+        lambda: [np.linalg.eig(A) for A in solved]], repeat)
+    out = {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],
+           "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
+           "ratio_grid": sweep / bare_grid, "ratio_all": sweep / bare_all,
+           "critical": result.critical, "instability": result.instability}
+    if scale and points * scale <= 250:
+        big = points * scale
+        _, grid_big, _ = _grid_matrices(fl, case, vary, rng, big)
+        sweep_small, sweep_big, bare_big = interleaved_best_of([
+            lambda: fl.flutter(case, vary, rng, points),
+            lambda: fl.flutter(case, vary, rng, big),
+            lambda: [np.linalg.eig(A) for A in grid_big]], repeat)
+        per_point = (sweep_big - sweep_small) / (big - points)
+        out.update({"points_big": big, "sweep_big_s": sweep_big, "bare_big_s": bare_big,
+                    "ratio_big": sweep_big / bare_big, "per_point_s": per_point,
+                    "fixed_s": sweep_small - points * per_point, "eig_per_point_s": bare_big / big})
+    return out
 
 
 BIFURCATIONS = [
@@ -144,7 +168,7 @@ def bench_bifurcation(name, example, vary, rng, steps, t_end, repeat=3, clock=ti
             "responses": list(result.response)}
 
 
-def interleaved_best_of(fns, repeat=3, clock=time.process_time):
+def interleaved_best_of(fns, repeat=5, clock=time.process_time):
     """Best of ``repeat`` runs of each of ``fns``, run in turn (a, b, c, a,
     b, c, ...) so that load changes of a shared machine reach all of them."""
     best = [float("inf")] * len(fns)
@@ -202,6 +226,10 @@ def main(argv=None):
               f"{r['sweep_s'] * 1e3:.1f} ms; bare eigen-solves {r['bare_grid_s'] * 1e3:.1f} ms (grid), "
               f"{r['bare_all_s'] * 1e3:.1f} ms (all); ratio {r['ratio_grid']:.2f} (grid), "
               f"{r['ratio_all']:.2f} (all) (target <= 1.5); {r['instability']} at {r['critical']:.6g}")
+        if "ratio_big" in r:
+            print(f"    at {r['points_big']} points: ratio {r['ratio_big']:.2f} (grid); the sweep = "
+                  f"{r['fixed_s'] * 1e3:.1f} ms fixed + {r['per_point_s'] * 1e6:.0f} us a point "
+                  f"(the eigen-solve: {r['eig_per_point_s'] * 1e6:.0f} us a point)")
     for r in results["bifurcations"]:
         print(f"{r['case']} ({r['steps']} steps): bifurcation {r['bifurcation_s']:.3f} s; its integrations "
               f"{r['integrations_s']:.3f} s; ratio {r['ratio']:.3f}; "
