@@ -223,17 +223,15 @@ class AeroelasticModel:
         aero = self.case.aero
         P = self.z.size
         r = self.case.operating.hub_radius + self.z
-        part0, part2 = self._wagner_parts(powers=(0, 2))
-        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,))
+        cl = self._wagner_lift_slopes()
+        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl)
+        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl)
 
         def flat(ops):
             return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
         from twbgen_generated import aero_wagner
         B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
         shapes = [getattr(part0, k).shape for k in self._OPERATORS]
-        zeros = np.zeros(P)
-        cl = lift_slope_mod.strip_lift_slopes(aero.lift_slope, zeros, zeros.astype(bool), self.aspect_ratio,
-                                              self.sweep)
         c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
                                                math.sin(self.sweep), math.cos(self.sweep))
         c[aero_wagner.SPEED_POWER != 1] = 0.0
@@ -298,16 +296,19 @@ class AeroelasticModel:
         ops, (Ms, Gs, Ks), basis = self._reduce(ops, struct, shapes)
         return ops, (Ms, Gs, Ks), basis, struct, U, mach, comp
 
-    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS):
+    def _wagner_lift_slopes(self):
+        """The strips' lift slopes at M = 0, as on every Wagner strip (3-29)."""
+        zeros = np.zeros(self.z.size)
+        return lift_slope_mod.strip_lift_slopes(self.case.aero.lift_slope, zeros, zeros.astype(bool),
+                                                self.aspect_ratio, self.sweep)
+
+    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None):
         """The Wagner operators split by power of the flow speed
         (:func:`twbgen.aero.operators.wagner_by_speed_power`) on the prepared
-        strips; lift slopes at M = 0, as on every Wagner strip (3-29)."""
-        aero = self.case.aero
-        zeros = np.zeros(self.z.size)
-        cl = lift_slope_mod.strip_lift_slopes(aero.lift_slope, zeros, zeros.astype(bool), self.aspect_ratio,
-                                              self.sweep)
+        strips (``cl``: their lift slopes, :meth:`_wagner_lift_slopes`)."""
+        cl = self._wagner_lift_slopes() if cl is None else cl
         return aero_ops.wagner_by_speed_power(self.basis_kind, self.N, self.length, self.z, self.w, self.b_q,
-                                              self.a_q, cl, sweep=self.sweep, density=aero.density,
+                                              self.a_q, cl, sweep=self.sweep, density=self.case.aero.density,
                                               B=self.B_aero, weights=weights, powers=powers)
 
     def _speed_affine(self, U_ref):
