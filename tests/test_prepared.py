@@ -201,3 +201,16 @@ def test_basis_is_the_systems(name, vary, value, route):
     system = model.system(value)
     basis = model.basis(value)
     assert np.array_equal(basis, system.basis) and basis.shape[1] == system.n_struct
+
+
+def test_rotating_modes_on_a_singular_mass_matrix_is_a_numerical_error():
+    """A mass matrix that is not positive definite stops with NumericalError
+    (and the conditioning hint), not a LAPACK traceback."""
+    import dataclasses
+    from twbgen.errors import NumericalError
+    model = AeroelasticModel(twbgen.load_case(example_path("nrel5mw_flutter")), "omega")
+    M = model.at_rest.M.copy()
+    M[0, :] = M[:, 0] = 0.0
+    model.at_rest = dataclasses.replace(model.at_rest, M=M)
+    with pytest.raises(NumericalError, match="not positive definite"):
+        model._rotating_modes([2.0])
