@@ -147,3 +147,37 @@ def test_progress_updates_only_on_a_terminal(capsys, monkeypatch):
     # then the rest of this small grid together), the last at the end
     err = capsys.readouterr().err
     assert err.count("\rflutter: ") >= 2 and "\rflutter: 1/5 " in err and err.endswith("5/5 speed = 150\n")
+
+
+@pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="glibc's allocator options")
+@pytest.mark.parametrize("env, faults_expected", [({}, False), ({"TWBGEN_MALLOC": "system"}, True)])
+def test_large_temporaries_reuse_their_pages(env, faults_expected):
+    """Importing twbgen keeps NumPy's large temporaries on the heap: a
+    Table 4-3 sweep repeated faults no fresh pages in (with glibc's defaults
+    about 450 a sweep, 0.8 ms of system time; the NREL 5-MW sweep 2400 and
+    4 ms); ``TWBGEN_MALLOC=system`` leaves the allocator alone."""
+    import os
+    import platform
+    import subprocess
+    import sys
+    from pathlib import Path
+    if platform.libc_ver()[0] != "glibc":
+        pytest.skip("not glibc")
+    base = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "TWBGEN_MALLOC"}
+    base["PYTHONPATH"] = str(Path(__file__).resolve().parents[1] / "src")
+    code = ("import resource, importlib, twbgen\n"
+            "from twbgen.case import example_path\n"
+            "fl = importlib.import_module('twbgen.flutter')\n"
+            "case = twbgen.load_case(example_path('table_4_3_cas_m75'))\n"
+            "for _ in range(3): fl.flutter(case, 'speed', (20.0, 150.0), 53)\n"
+            "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt\n"
+            "for _ in range(5): fl.flutter(case, 'speed', (20.0, 150.0), 53)\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - r0)")
+    out = subprocess.run([sys.executable, "-c", code], env={**base, **env}, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    faults = int(out.stdout.split()[-1]) / 5
+    if faults_expected:
+        assert faults > 100               # measured: about 450 a sweep
+    else:
+        assert faults < 20                # measured: 0

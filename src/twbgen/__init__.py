@@ -24,6 +24,10 @@ many small eigen-solves; parallelism is over points, ``twbgen sweep``).  The
 defaults are environment variables set before numpy is loaded; set
 ``TWBGEN_THREADS=N`` (or any of the variables in :data:`THREAD_VARIABLES`)
 before importing twbgen to use more.
+
+Memory: on glibc, NumPy's large temporaries are kept on the heap
+(:func:`_allocator_defaults`); ``TWBGEN_MALLOC=system`` leaves the allocator
+alone.
 """
 import os as _os
 import sys as _sys
@@ -49,6 +53,38 @@ def _thread_defaults() -> None:
 
 
 _thread_defaults()
+
+# glibc's malloc options (mallopt): M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD
+_MALLOPT = {"trim_threshold": (-1, 256 << 20), "top_pad": (-2, 64 << 20), "mmap_threshold": (-3, 64 << 20)}
+
+
+def _allocator_defaults() -> None:
+    """Keep NumPy's large temporaries on the heap (glibc only).
+
+    A sweep allocates and frees arrays of 0.1-10 MB at every chunk (stacked
+    state matrices, eigenvectors, tracking costs); above glibc's mmap
+    threshold each is a fresh mapping whose pages fault in on first touch
+    and are unmapped on free, about a tenth of a 50-point wing sweep's time.
+    With the threshold at 64 MiB (and up to 256 MiB of freed memory kept
+    before the heap is trimmed) they reuse the same pages.  Left alone if
+    ``TWBGEN_MALLOC=system`` or any ``MALLOC_*`` variable is set, and on
+    other C libraries."""
+    if _os.environ.get("TWBGEN_MALLOC", "").strip().lower() == "system" or \
+            any(k.startswith("MALLOC_") for k in _os.environ) or not _sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import platform
+        if platform.libc_ver()[0] != "glibc":
+            return
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError, ValueError):
+        return
+    for option, value in _MALLOPT.values():
+        mallopt(ctypes.c_int(option), ctypes.c_int(value))
+
+
+_allocator_defaults()
 
 from twbgen.errors import CaseError, NumericalError, TwbgenError  # noqa: E402
 
