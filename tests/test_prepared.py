@@ -214,3 +214,12 @@ def test_rotating_modes_on_a_singular_mass_matrix_is_a_numerical_error():
     model.at_rest = dataclasses.replace(model.at_rest, M=M)
     with pytest.raises(NumericalError, match="not positive definite"):
         model._rotating_modes([2.0])
+
+
+@pytest.mark.parametrize("name, vary", [("table_4_3_cas_m75", "speed"), ("nrel5mw_flutter", "omega"),
+                                        ("nrel5mw_flutter", "inflow")])
+def test_state_size_is_the_matrices(name, vary):
+    model = AeroelasticModel(twbgen.load_case(example_path(name)), vary)
+    values = {"speed": [40.0, 90.0], "omega": [1.0, 2.0], "inflow": [5.0, 9.0]}[vary]
+    assert model.state_size() == model.state_matrices(values).shape[1]
+    assert AeroelasticModel(case_from_dict(TABLE_4_12), "mach").state_size() is None

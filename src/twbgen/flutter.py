@@ -343,7 +343,9 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     first_unstable = None
     collided = False
     last = None
-    chunk = 1
+    # points per chunk; while the state size is unknown, the first point alone
+    size = sweep.model.state_size()
+    chunk = 1 if size is None else max(1, CHUNK_ENTRIES // (size * size))
     start = 0
     while start < count:
         stop = min(count, start + chunk)

@@ -482,6 +482,16 @@ class AeroelasticModel:
             self._slices = slices
         return self._slices
 
+    def state_size(self):
+        """Order of the state matrices where it is known without building
+        one (the speed-affine split, the rotating strip pieces), else None."""
+        if self.affine is not None:
+            return self.affine[1][0].shape[0]
+        if self.strips is not None and self.route == "modal":
+            n = min(self.modes, self.size)
+            return 2 * n + self.N * len(self.strips["template"].lag_names)
+        return None
+
     def basis(self, value=None):
         """The route's coordinates at ``vary = value`` without the system
         around them: the modal basis (the structure's modes there) or, on
