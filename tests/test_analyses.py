@@ -142,11 +142,14 @@ def test_progress_updates_only_on_a_terminal(capsys, monkeypatch):
     assert cli.main(argv) == 0
     assert "\r" not in capsys.readouterr().err
     monkeypatch.setenv("TWBGEN_PROGRESS", "1")       # as on a terminal
+    # one update per chunk of stacked eigen-solves (two points a chunk here),
+    # the last at the end
+    import importlib
+    monkeypatch.setattr(importlib.import_module("twbgen.flutter"), "CHUNK_ENTRIES", 2 * 28 * 28)
     assert cli.main(argv) == 0
-    # one update per chunk of stacked eigen-solves (the first point alone,
-    # then the rest of this small grid together), the last at the end
     err = capsys.readouterr().err
-    assert err.count("\rflutter: ") >= 2 and "\rflutter: 1/5 " in err and err.endswith("5/5 speed = 150\n")
+    assert err.count("\rflutter: ") == 3 and "\rflutter: 2/5 " in err and "\rflutter: 4/5 " in err
+    assert err.endswith("5/5 speed = 150\n")
 
 
 @pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="glibc's allocator options")
