@@ -146,7 +146,10 @@ class AeroelasticModel:
             self.projected = tuple(self.shapes.T @ X @ self.shapes
                                    for X in (self.fixed.M, self.fixed.G, self.fixed.K))
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
+        # built on first use: the rotating blade's standard-form modal problem,
+        # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
         self._dK = self._slices = self._standard = None
+        self._E = self._gram_inv = self._flat = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
             self.affine = self._speed_affine(max(1.0, abs(self.base["speed"])))
@@ -261,7 +264,7 @@ class AeroelasticModel:
         return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
 
     def _gram_E(self, template):
-        if not hasattr(self, "_E"):
+        if self._E is None:
             gram = (self.B_aero[1, 0] * self.w) @ self.B_aero[1, 0].T
             self._E = np.kron(np.eye(len(template.lag_names)), gram)
         return self._E
@@ -441,15 +444,17 @@ class AeroelasticModel:
 
     def _flat_buffer(self, k, size):
         """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
-        calls (nothing it holds outlives the call; it is overwritten)."""
-        buf = getattr(self, "_flat", None)
+        calls (nothing it holds outlives the call; it is overwritten).  One
+        per model: a model is not for concurrent use by several threads
+        (each sweep, and each point of ``twbgen sweep``, builds its own)."""
+        buf = self._flat
         if buf is None or buf.shape[1] != size or buf.shape[0] < k:
             buf = self._flat = np.empty((max(k, 1), size))
         return buf[:k]
 
     def _gram_inverse(self, E):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
-        if not hasattr(self, "_gram_inv"):
+        if self._gram_inv is None:
             self._gram_inv = np.linalg.inv(E[:self.N, :self.N])
         return self._gram_inv
 
