@@ -417,10 +417,9 @@ class AeroelasticModel:
             Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
                 + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
         om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
-        # the polynomial parts only on the entries they fill (the operators
-        # are mostly zero there), into one buffer kept between calls: fresh
-        # arrays of this size cost more in page faults than in arithmetic
-        U = np.sqrt(in_ ** 2 + (om_ * (self.case.operating.hub_radius + self.z)) ** 2)    # relative_speed
+        # the strip speeds of every point, and the operators' sums into a
+        # buffer kept between calls
+        U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
         flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
         Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
                                            for a, b, shape in self._strip_slices(pieces))
