@@ -339,14 +339,17 @@ class AeroelasticModel:
         """The state matrices ``A[point]`` at ``vary = values`` (the same
         matrices as :meth:`system`; with the speed-affine split all of them at
         once)."""
-        points = [self.point(v) for v in values]
-        if self.affine is not None and all(p["omega"] == self.base["omega"] for p in points):
+        if self.affine is not None and self.vary in ("speed", "mach"):
+            # the speeds of :meth:`point`, all points at once
             U_ref, (A0, A1, A2) = self.affine
-            s = np.array([p["speed"] for p in points]) / U_ref
+            values = np.asarray(values, dtype=float)
+            speeds = values * self.case.aero.speed_of_sound if self.vary == "mach" else values
+            s = speeds / U_ref
             A = A0 + s[:, None, None] * A1 + (s * s)[:, None, None] * A2
             if not np.all(np.isfinite(A)):
                 raise NumericalError("aeroelastic state matrix contains NaN or inf")
             return A
+        points = [self.point(v) for v in values]
         if self.strips is not None and self.route == "modal" and points:
             return self._rotating_states(points)[0]
         return np.stack([self.system_at(**p).A for p in points])
