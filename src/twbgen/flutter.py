@@ -218,20 +218,13 @@ def _mac(a, b, prod=None):
     return num / np.maximum(den, np.finfo(float).tiny)   # a zero vector correlates with nothing
 
 
-def _track_costs(lam0, vec0, lam, vec, products_only=False):
-    """Tracking costs between consecutive points: ``cost[j, r, c]`` of
-    continuing eigenvalue ``r`` of point ``j`` (``lam0, vec0`` for ``j = 0``,
-    else ``lam[j - 1]``) by eigenvalue ``c`` of point ``j + 1`` (``lam[j]``):
-    ``1 - MAC`` plus ``0.1 |delta lambda| / max(1, |lambda|max)``, as
-    :func:`track`, for all steps with one batched matrix product; and the
-    products ``prev_vec^H vec`` themselves (only those if ``products_only``).
-
-    The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
-    normalises them, ``solve`` once more): the MAC's denominator
-    ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
-    differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
-    (:func:`_assignments`).  The costs are built in place in two float
-    arrays: ``1 + w |delta lambda| - Re(prod)^2 - Im(prod)^2``."""
+def _step_products(lam0, vec0, lam, vec):
+    """``(prev_lam, prod)`` of the steps between consecutive points: step
+    ``j`` goes from point ``j`` (``lam0, vec0`` for ``j = 0``, else
+    ``lam[j - 1], vec[j - 1]``) to point ``j + 1`` (``lam[j], vec[j]``);
+    ``prev_lam[j]`` are its first point's eigenvalues and ``prod[j] =
+    prev_vec^H vec`` the products of its eigenvectors (one batched matrix
+    product for all steps)."""
     steps = vec.shape[0]
     prev_vec = np.empty_like(vec)            # conjugated eigenvectors of the previous points
     prev_lam = np.empty_like(lam)
@@ -239,23 +232,87 @@ def _track_costs(lam0, vec0, lam, vec, products_only=False):
         np.conjugate(vec0, out=prev_vec[0])
         np.conjugate(vec[:-1], out=prev_vec[1:])
         prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
-    prod = np.matmul(prev_vec.transpose(0, 2, 1), vec)
-    if products_only:
-        return None, prod
+    return prev_lam, np.matmul(prev_vec.transpose(0, 2, 1), vec)
+
+
+def _step_costs(prev_lam, lam, prod):
+    """Tracking costs ``cost[j, r, c]`` of continuing eigenvalue ``r`` of
+    step ``j``'s first point by eigenvalue ``c`` of its second
+    (:func:`_step_products`): ``1 - MAC`` plus ``0.1 |delta lambda| /
+    max(1, |lambda|max)``, as :func:`track`.
+
+    The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
+    normalises them, ``solve`` once more): the MAC's denominator
+    ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
+    differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
+    (:func:`_assignments`).  The costs are built in place in two float
+    arrays: ``1 + w |delta lambda| - Re(prod)^2 - Im(prod)^2``."""
     cost = np.subtract(prev_lam.real[:, :, None], lam.real[:, None, :])
     np.multiply(cost, cost, out=cost)
     part = np.subtract(prev_lam.imag[:, :, None], lam.imag[:, None, :])
     np.multiply(part, part, out=part)
     cost += part
     np.sqrt(cost, out=cost)                                     # |delta lambda|
-    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
-    cost *= (0.1 / scale)[:, None, None]
+    cost *= _distance_weight(prev_lam)[:, None, None]
     cost += 1.0
     np.multiply(prod.real, prod.real, out=part)                 # - MAC
     cost -= part
     np.multiply(prod.imag, prod.imag, out=part)
     cost -= part
-    return cost, prod
+    return cost
+
+
+def _distance_weight(prev_lam):
+    """``0.1 / max(1, |lambda|max)`` of each step's first point."""
+    return 0.1 / np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
+
+
+def _track_costs(lam0, vec0, lam, vec, products_only=False):
+    """Tracking costs between consecutive points, ``cost[j, r, c]``
+    (:func:`_step_costs`), and the products ``prev_vec^H vec``
+    (:func:`_step_products`; only those if ``products_only``)."""
+    prev_lam, prod = _step_products(lam0, vec0, lam, vec)
+    if products_only:
+        return None, prod
+    return _step_costs(prev_lam, lam, prod), prod
+
+
+def _batched_assignments(prev_lam, lam, prod):
+    """``_assignments(_step_costs(prev_lam, lam, prod))``, the same columns,
+    without the full costs where the MAC alone shows the choice certain.
+
+    The costs' distance term is not negative, and rounding is monotone, so
+    every cost is at least its ``lower = (1 - Re(prod)^2) - Im(prod)^2``
+    (the cost's own operations without that term).  Per row, take the
+    column of least ``lower`` and its full cost (the operations of
+    :func:`_step_costs` on that entry alone, so the same number): when every
+    other column's ``lower`` exceeds that cost by more than ``TIE_MARGIN``,
+    the row's cheapest column is that one and each other column is farther
+    than the margin, which is what :func:`_assignments` certifies.  Steps
+    where a row fails that bound, or two rows choose one column, get the
+    full costs and :func:`_assignments` itself."""
+    lower = np.multiply(prod.real, prod.real)
+    np.subtract(1.0, lower, out=lower)
+    part = np.multiply(prod.imag, prod.imag)
+    lower -= part
+    best = np.argmin(lower, axis=2)                              # [step, row]
+    lam_best = np.take_along_axis(lam, best, axis=1)
+    prod_best = np.take_along_axis(prod, best[:, :, None], axis=2)[:, :, 0]
+    dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
+    cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None] + 1.0
+    cost_best -= prod_best.real * prod_best.real
+    cost_best -= prod_best.imag * prod_best.imag
+    np.subtract(lower, cost_best[:, :, None], out=part)
+    near = part <= TIE_MARGIN
+    ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
+    ordered = np.sort(best, axis=1)
+    ok &= np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    if ok.all():
+        return best
+    cols = best
+    rest = np.flatnonzero(~ok)
+    cols[rest] = _assignments(_step_costs(prev_lam[rest], lam[rest], prod[rest]))
+    return cols
 
 
 def _assignments(cost):
@@ -364,13 +421,15 @@ def _track_grid(sweep, values, omega_ref, progress=False):
         raw[start:stop] = lam_c
         # steps j -> j + 1 for j = first .. stop - 2
         if last is not None:
-            first, (costs, prods) = start - 1, _track_costs(last[0], last[1], lam_c, vec_c, collided)
+            first, (prev_lam, prods) = start - 1, _step_products(last[0], last[1], lam_c, vec_c)
+            lam_next = lam_c
         else:
-            first, (costs, prods) = 0, _track_costs(lam_c[0], vec_c[0], lam_c[1:], vec_c[1:], collided)
-        if costs is None:
+            first, (prev_lam, prods) = 0, _step_products(lam_c[0], vec_c[0], lam_c[1:], vec_c[1:])
+            lam_next = lam_c[1:]
+        if collided:
             cols = np.full(prods.shape[:2], -1, dtype=np.intp)
         else:
-            cols = _assignments(costs) if costs.shape[0] else costs[:, :, 0].astype(np.intp)
+            cols = _batched_assignments(prev_lam, lam_next, prods)
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the batched costs would not be used
             collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
