@@ -368,12 +368,19 @@ def coefficients_at_points(w, rho, b_q, U_q, a_q, C_q, sinL, cosL):
     npts = w.shape[0]
     X = np.empty((1, npts))
     X[0] = 1.0
-    if npts == 1:
-        # one strip: the point factors on plain floats, several times cheaper
-        # than on arrays of one
-        return distinct_coefficients(float(rho), float(b_q[0]), float(U_q[0]), float(a_q[0]), float(C_q[0]),
-                                     float(sinL), float(cosL), X[:, 0])[:, None]
+    if npts == 1 or _alike(b_q, U_q, a_q, C_q, X):
+        # one strip, or strips that are all alike (a uniform wing in a uniform
+        # flow): the point factors on plain floats, several times cheaper than
+        # on arrays, the same for every point
+        c = distinct_coefficients(float(rho), float(b_q[0]), float(U_q[0]), float(a_q[0]), float(C_q[0]),
+                                  float(sinL), float(cosL), X[:, 0])[:, None]
+        return c if npts == 1 else np.repeat(c, npts, axis=1)
     return distinct_coefficients(rho, b_q, U_q, a_q, C_q, sinL, cosL, X)
+
+
+def _alike(*per_point):
+    """Whether each array has the same value at every point (last axis)."""
+    return all(bool(np.all(x == x[..., :1])) for x in per_point)
 
 
 def wagner_assemble(B, w, rho, b_q, U_q, a_q, C_q, sinL, cosL, active, lag0,

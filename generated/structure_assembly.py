@@ -98,60 +98,147 @@ TERMS = {
 def assemble_terms(terms, c, B, w, nfields):
     """``M, G, K`` from the rows ``terms`` and their coefficients ``c[row, p]``:
     one batched product ``(B_test * w c) @ B_trial^T`` per row, added into its
-    block of its operator."""
+    block of its operator in the order of the rows."""
     N = B.shape[2]
-    out = np.zeros((len(OPERATORS), nfields, nfields, N, N))
+    n = nfields * N
+    out = np.zeros((len(OPERATORS), n, n))
     if len(terms):
         left = B[terms[:, 1], terms[:, 2]] * (c * w)[:, None, :]
         blocks = np.matmul(left, B[terms[:, 3], terms[:, 4]].transpose(0, 2, 1))
-        np.add.at(out, (terms[:, 0], terms[:, 1], terms[:, 3]), blocks)
-    out = out.transpose(0, 1, 3, 2, 4).reshape(len(OPERATORS), nfields * N, nfields * N)
-    return out[0].copy(), out[1].copy(), out[2].copy()
+        flat = out.reshape(-1)
+        for rows, index in _block_layout(terms, nfields, N):
+            flat[index] += blocks[rows]
+    return out[0], out[1], out[2]
+
+
+_LAYOUTS = {}
+
+
+def _block_layout(terms, nfields, N):
+    """Where :func:`assemble_terms` adds the rows' blocks, in rounds: round
+    ``k`` holds the ``k``-th row of every block (operator, test field, trial
+    field) that has one, with the flat indices of its entries in the
+    ``(operator, n, n)`` output.  A round's blocks are distinct, and each
+    block receives its rows in their order, as one ``np.add.at`` over the
+    rows would add them; kept per term table."""
+    key = (id(terms), nfields, N)
+    if key in _LAYOUTS and _LAYOUTS[key][0] is terms:
+        return _LAYOUTS[key][1]
+    n = nfields * N
+    block = (terms[:, 0] * nfields + terms[:, 1]) * nfields + terms[:, 3]
+    seen = {}
+    rank = np.array([seen.setdefault(b, []).append(r) or len(seen[b]) - 1 for r, b in enumerate(block.tolist())])
+    ar = np.arange(N)
+    rounds = []
+    for k in range(int(rank.max()) + 1):
+        rows = np.flatnonzero(rank == k)
+        op, rest = np.divmod(block[rows], nfields * nfields)
+        fi, fj = np.divmod(rest, nfields)
+        index = ((op * n + fi * N) * n + fj * N)[:, None, None] + ar[:, None] * n + ar
+        rounds.append((rows, index))
+    _LAYOUTS[key] = (terms, tuple(rounds))
+    return _LAYOUTS[key][1]
+
+
+def _coefficients(coefficients, a, inertia, cf, Omega):
+    """``coefficients(a, inertia, cf, Omega)`` at the points; where every
+    point has the same section and centrifugal stress (a uniform beam at
+    rest), from the first point's on scalars, several times cheaper than on
+    arrays, the same for every point."""
+    cf = np.asarray(cf, dtype=float)
+    if a.shape[0] > 1 and np.all(a == a[:1]) and np.all(inertia == inertia[:1]) and np.all(cf == cf[:1]):
+        return np.repeat(coefficients(a[0], inertia[0], cf[0], Omega)[:, None], a.shape[0], axis=1)
+    return coefficients(a, inertia, cf, Omega)
 
 
 def coefficients_all_shear(a, inertia, cf, Omega):
-    """Coefficients of ``TERMS["all_shear"]`` at the points: ``c[row, p]``."""
-    one = np.ones(a.shape[0])
-    a11 = a[:, 0, 0]
-    a12 = a[:, 0, 1]
-    a13 = a[:, 0, 2]
-    a14 = a[:, 0, 3]
-    a15 = a[:, 0, 4]
-    a16 = a[:, 0, 5]
-    a17 = a[:, 0, 6]
-    a22 = a[:, 1, 1]
-    a23 = a[:, 1, 2]
-    a24 = a[:, 1, 3]
-    a25 = a[:, 1, 4]
-    a26 = a[:, 1, 5]
-    a27 = a[:, 1, 6]
-    a33 = a[:, 2, 2]
-    a34 = a[:, 2, 3]
-    a35 = a[:, 2, 4]
-    a36 = a[:, 2, 5]
-    a37 = a[:, 2, 6]
-    a44 = a[:, 3, 3]
-    a45 = a[:, 3, 4]
-    a46 = a[:, 3, 5]
-    a47 = a[:, 3, 6]
-    a55 = a[:, 4, 4]
-    a56 = a[:, 4, 5]
-    a57 = a[:, 4, 6]
-    a66 = a[:, 5, 5]
-    a67 = a[:, 5, 6]
-    a77 = a[:, 6, 6]
-    mass = inertia[:, 0]
-    first_x = inertia[:, 1]
-    first_y = inertia[:, 2]
-    plane_xx = inertia[:, 3]
-    plane_yy = inertia[:, 4]
-    rot_xx = inertia[:, 6]
-    rot_yy = inertia[:, 7]
-    rot_xy = inertia[:, 8]
-    warp = inertia[:, 9]
-    warp_x = inertia[:, 10]
-    warp_y = inertia[:, 11]
-    warp_ww = inertia[:, 12]
+    """Coefficients of ``TERMS["all_shear"]`` at the points: ``c[row, p]``
+    (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
+    points = a.shape[:-2]
+    if not points:      # one section: Python floats (the same operations, several times cheaper)
+        one, a, inertia, cf = 1.0, a.tolist(), inertia.tolist(), float(cf)
+        a11 = a[0][0]
+        a12 = a[0][1]
+        a13 = a[0][2]
+        a14 = a[0][3]
+        a15 = a[0][4]
+        a16 = a[0][5]
+        a17 = a[0][6]
+        a22 = a[1][1]
+        a23 = a[1][2]
+        a24 = a[1][3]
+        a25 = a[1][4]
+        a26 = a[1][5]
+        a27 = a[1][6]
+        a33 = a[2][2]
+        a34 = a[2][3]
+        a35 = a[2][4]
+        a36 = a[2][5]
+        a37 = a[2][6]
+        a44 = a[3][3]
+        a45 = a[3][4]
+        a46 = a[3][5]
+        a47 = a[3][6]
+        a55 = a[4][4]
+        a56 = a[4][5]
+        a57 = a[4][6]
+        a66 = a[5][5]
+        a67 = a[5][6]
+        a77 = a[6][6]
+        mass = inertia[0]
+        first_x = inertia[1]
+        first_y = inertia[2]
+        plane_xx = inertia[3]
+        plane_yy = inertia[4]
+        rot_xx = inertia[6]
+        rot_yy = inertia[7]
+        rot_xy = inertia[8]
+        warp = inertia[9]
+        warp_x = inertia[10]
+        warp_y = inertia[11]
+        warp_ww = inertia[12]
+    else:
+        one = np.ones(a.shape[0])
+        a11 = a[:, 0, 0]
+        a12 = a[:, 0, 1]
+        a13 = a[:, 0, 2]
+        a14 = a[:, 0, 3]
+        a15 = a[:, 0, 4]
+        a16 = a[:, 0, 5]
+        a17 = a[:, 0, 6]
+        a22 = a[:, 1, 1]
+        a23 = a[:, 1, 2]
+        a24 = a[:, 1, 3]
+        a25 = a[:, 1, 4]
+        a26 = a[:, 1, 5]
+        a27 = a[:, 1, 6]
+        a33 = a[:, 2, 2]
+        a34 = a[:, 2, 3]
+        a35 = a[:, 2, 4]
+        a36 = a[:, 2, 5]
+        a37 = a[:, 2, 6]
+        a44 = a[:, 3, 3]
+        a45 = a[:, 3, 4]
+        a46 = a[:, 3, 5]
+        a47 = a[:, 3, 6]
+        a55 = a[:, 4, 4]
+        a56 = a[:, 4, 5]
+        a57 = a[:, 4, 6]
+        a66 = a[:, 5, 5]
+        a67 = a[:, 5, 6]
+        a77 = a[:, 6, 6]
+        mass = inertia[:, 0]
+        first_x = inertia[:, 1]
+        first_y = inertia[:, 2]
+        plane_xx = inertia[:, 3]
+        plane_yy = inertia[:, 4]
+        rot_xx = inertia[:, 6]
+        rot_yy = inertia[:, 7]
+        rot_xy = inertia[:, 8]
+        warp = inertia[:, 9]
+        warp_x = inertia[:, 10]
+        warp_y = inertia[:, 11]
+        warp_ww = inertia[:, 12]
     cf_p = cf
     c0 = -first_y
     c1 = -warp
@@ -184,7 +271,7 @@ def coefficients_all_shear(a, inertia, cf, Omega):
     c28 = a26 + c13*warp_x
     c29 = -a47
     c30 = -a67
-    c = np.empty((131, a.shape[0]))
+    c = np.empty((131,) + points)
     c[0] = one * (mass)  # M: u0^(0) x u0^(0)
     c[1] = one * (c0)  # M: u0^(0) x phi^(0)
     c[2] = one * (mass)  # M: v0^(0) x v0^(0)
@@ -321,40 +408,72 @@ def coefficients_all_shear(a, inertia, cf, Omega):
 
 def assemble_all_shear(B, w, a, inertia, cf, Omega):
     """Unknowns u0, v0, w0, theta_x, theta_y, phi."""
-    c = coefficients_all_shear(a, inertia, cf, Omega)
-    return assemble_terms(TERMS["all_shear"], c, B, w, 6)
+    return assemble_terms(TERMS["all_shear"], _coefficients(coefficients_all_shear, a, inertia, cf, Omega),
+                          B, w, 6)
 
 
 def coefficients_all_rigid(a, inertia, cf, Omega):
-    """Coefficients of ``TERMS["all_rigid"]`` at the points: ``c[row, p]``."""
-    one = np.ones(a.shape[0])
-    a11 = a[:, 0, 0]
-    a14 = a[:, 0, 3]
-    a15 = a[:, 0, 4]
-    a16 = a[:, 0, 5]
-    a17 = a[:, 0, 6]
-    a44 = a[:, 3, 3]
-    a45 = a[:, 3, 4]
-    a46 = a[:, 3, 5]
-    a47 = a[:, 3, 6]
-    a55 = a[:, 4, 4]
-    a56 = a[:, 4, 5]
-    a57 = a[:, 4, 6]
-    a66 = a[:, 5, 5]
-    a67 = a[:, 5, 6]
-    a77 = a[:, 6, 6]
-    mass = inertia[:, 0]
-    first_x = inertia[:, 1]
-    first_y = inertia[:, 2]
-    plane_xx = inertia[:, 3]
-    plane_yy = inertia[:, 4]
-    rot_xx = inertia[:, 6]
-    rot_yy = inertia[:, 7]
-    rot_xy = inertia[:, 8]
-    warp = inertia[:, 9]
-    warp_x = inertia[:, 10]
-    warp_y = inertia[:, 11]
-    warp_ww = inertia[:, 12]
+    """Coefficients of ``TERMS["all_rigid"]`` at the points: ``c[row, p]``
+    (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
+    points = a.shape[:-2]
+    if not points:      # one section: Python floats (the same operations, several times cheaper)
+        one, a, inertia, cf = 1.0, a.tolist(), inertia.tolist(), float(cf)
+        a11 = a[0][0]
+        a14 = a[0][3]
+        a15 = a[0][4]
+        a16 = a[0][5]
+        a17 = a[0][6]
+        a44 = a[3][3]
+        a45 = a[3][4]
+        a46 = a[3][5]
+        a47 = a[3][6]
+        a55 = a[4][4]
+        a56 = a[4][5]
+        a57 = a[4][6]
+        a66 = a[5][5]
+        a67 = a[5][6]
+        a77 = a[6][6]
+        mass = inertia[0]
+        first_x = inertia[1]
+        first_y = inertia[2]
+        plane_xx = inertia[3]
+        plane_yy = inertia[4]
+        rot_xx = inertia[6]
+        rot_yy = inertia[7]
+        rot_xy = inertia[8]
+        warp = inertia[9]
+        warp_x = inertia[10]
+        warp_y = inertia[11]
+        warp_ww = inertia[12]
+    else:
+        one = np.ones(a.shape[0])
+        a11 = a[:, 0, 0]
+        a14 = a[:, 0, 3]
+        a15 = a[:, 0, 4]
+        a16 = a[:, 0, 5]
+        a17 = a[:, 0, 6]
+        a44 = a[:, 3, 3]
+        a45 = a[:, 3, 4]
+        a46 = a[:, 3, 5]
+        a47 = a[:, 3, 6]
+        a55 = a[:, 4, 4]
+        a56 = a[:, 4, 5]
+        a57 = a[:, 4, 6]
+        a66 = a[:, 5, 5]
+        a67 = a[:, 5, 6]
+        a77 = a[:, 6, 6]
+        mass = inertia[:, 0]
+        first_x = inertia[:, 1]
+        first_y = inertia[:, 2]
+        plane_xx = inertia[:, 3]
+        plane_yy = inertia[:, 4]
+        rot_xx = inertia[:, 6]
+        rot_yy = inertia[:, 7]
+        rot_xy = inertia[:, 8]
+        warp = inertia[:, 9]
+        warp_x = inertia[:, 10]
+        warp_y = inertia[:, 11]
+        warp_ww = inertia[:, 12]
     cf_p = cf
     c0 = -first_y
     c1 = -first_x
@@ -383,7 +502,7 @@ def coefficients_all_rigid(a, inertia, cf, Omega):
     c24 = c12*warp
     c25 = -a17
     c26 = -a67
-    c = np.empty((83, a.shape[0]))
+    c = np.empty((83,) + points)
     c[0] = one * (mass)  # M: u0^(0) x u0^(0)
     c[1] = one * (c0)  # M: u0^(0) x phi^(0)
     c[2] = one * (rot_xx)  # M: u0^(1) x u0^(1)
@@ -472,30 +591,52 @@ def coefficients_all_rigid(a, inertia, cf, Omega):
 
 def assemble_all_rigid(B, w, a, inertia, cf, Omega):
     """Unknowns u0, v0, w0, phi; rigid flap shear (theta_x = -v0'); rigid edge shear (theta_y = -u0')."""
-    c = coefficients_all_rigid(a, inertia, cf, Omega)
-    return assemble_terms(TERMS["all_rigid"], c, B, w, 4)
+    return assemble_terms(TERMS["all_rigid"], _coefficients(coefficients_all_rigid, a, inertia, cf, Omega),
+                          B, w, 4)
 
 
 def coefficients_ft_shear(a, inertia, cf, Omega):
-    """Coefficients of ``TERMS["ft_shear"]`` at the points: ``c[row, p]``."""
-    one = np.ones(a.shape[0])
-    a33 = a[:, 2, 2]
-    a35 = a[:, 2, 4]
-    a36 = a[:, 2, 5]
-    a37 = a[:, 2, 6]
-    a55 = a[:, 4, 4]
-    a56 = a[:, 4, 5]
-    a57 = a[:, 4, 6]
-    a66 = a[:, 5, 5]
-    a67 = a[:, 5, 6]
-    a77 = a[:, 6, 6]
-    mass = inertia[:, 0]
-    first_x = inertia[:, 1]
-    plane_xx = inertia[:, 3]
-    plane_yy = inertia[:, 4]
-    rot_yy = inertia[:, 7]
-    warp_y = inertia[:, 11]
-    warp_ww = inertia[:, 12]
+    """Coefficients of ``TERMS["ft_shear"]`` at the points: ``c[row, p]``
+    (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
+    points = a.shape[:-2]
+    if not points:      # one section: Python floats (the same operations, several times cheaper)
+        one, a, inertia, cf = 1.0, a.tolist(), inertia.tolist(), float(cf)
+        a33 = a[2][2]
+        a35 = a[2][4]
+        a36 = a[2][5]
+        a37 = a[2][6]
+        a55 = a[4][4]
+        a56 = a[4][5]
+        a57 = a[4][6]
+        a66 = a[5][5]
+        a67 = a[5][6]
+        a77 = a[6][6]
+        mass = inertia[0]
+        first_x = inertia[1]
+        plane_xx = inertia[3]
+        plane_yy = inertia[4]
+        rot_yy = inertia[7]
+        warp_y = inertia[11]
+        warp_ww = inertia[12]
+    else:
+        one = np.ones(a.shape[0])
+        a33 = a[:, 2, 2]
+        a35 = a[:, 2, 4]
+        a36 = a[:, 2, 5]
+        a37 = a[:, 2, 6]
+        a55 = a[:, 4, 4]
+        a56 = a[:, 4, 5]
+        a57 = a[:, 4, 6]
+        a66 = a[:, 5, 5]
+        a67 = a[:, 5, 6]
+        a77 = a[:, 6, 6]
+        mass = inertia[:, 0]
+        first_x = inertia[:, 1]
+        plane_xx = inertia[:, 3]
+        plane_yy = inertia[:, 4]
+        rot_yy = inertia[:, 7]
+        warp_y = inertia[:, 11]
+        warp_ww = inertia[:, 12]
     cf_p = cf
     c0 = -warp_y
     c1 = 2.0*Omega
@@ -507,7 +648,7 @@ def coefficients_ft_shear(a, inertia, cf, Omega):
     c7 = a36 + c6*warp_y
     c8 = -a57
     c9 = -a67
-    c = np.empty((38, a.shape[0]))
+    c = np.empty((38,) + points)
     c[0] = one * (mass)  # M: v0^(0) x v0^(0)
     c[1] = one * (first_x)  # M: v0^(0) x phi^(0)
     c[2] = one * (rot_yy)  # M: theta_x^(0) x theta_x^(0)
@@ -551,26 +692,44 @@ def coefficients_ft_shear(a, inertia, cf, Omega):
 
 def assemble_ft_shear(B, w, a, inertia, cf, Omega):
     """Unknowns v0, theta_x, phi; rigid edge shear (theta_y = -u0')."""
-    c = coefficients_ft_shear(a, inertia, cf, Omega)
-    return assemble_terms(TERMS["ft_shear"], c, B, w, 3)
+    return assemble_terms(TERMS["ft_shear"], _coefficients(coefficients_ft_shear, a, inertia, cf, Omega),
+                          B, w, 3)
 
 
 def coefficients_ft_rigid(a, inertia, cf, Omega):
-    """Coefficients of ``TERMS["ft_rigid"]`` at the points: ``c[row, p]``."""
-    one = np.ones(a.shape[0])
-    a55 = a[:, 4, 4]
-    a56 = a[:, 4, 5]
-    a57 = a[:, 4, 6]
-    a66 = a[:, 5, 5]
-    a67 = a[:, 5, 6]
-    a77 = a[:, 6, 6]
-    mass = inertia[:, 0]
-    first_x = inertia[:, 1]
-    plane_xx = inertia[:, 3]
-    plane_yy = inertia[:, 4]
-    rot_yy = inertia[:, 7]
-    warp_y = inertia[:, 11]
-    warp_ww = inertia[:, 12]
+    """Coefficients of ``TERMS["ft_rigid"]`` at the points: ``c[row, p]``
+    (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
+    points = a.shape[:-2]
+    if not points:      # one section: Python floats (the same operations, several times cheaper)
+        one, a, inertia, cf = 1.0, a.tolist(), inertia.tolist(), float(cf)
+        a55 = a[4][4]
+        a56 = a[4][5]
+        a57 = a[4][6]
+        a66 = a[5][5]
+        a67 = a[5][6]
+        a77 = a[6][6]
+        mass = inertia[0]
+        first_x = inertia[1]
+        plane_xx = inertia[3]
+        plane_yy = inertia[4]
+        rot_yy = inertia[7]
+        warp_y = inertia[11]
+        warp_ww = inertia[12]
+    else:
+        one = np.ones(a.shape[0])
+        a55 = a[:, 4, 4]
+        a56 = a[:, 4, 5]
+        a57 = a[:, 4, 6]
+        a66 = a[:, 5, 5]
+        a67 = a[:, 5, 6]
+        a77 = a[:, 6, 6]
+        mass = inertia[:, 0]
+        first_x = inertia[:, 1]
+        plane_xx = inertia[:, 3]
+        plane_yy = inertia[:, 4]
+        rot_yy = inertia[:, 7]
+        warp_y = inertia[:, 11]
+        warp_ww = inertia[:, 12]
     cf_p = cf
     c0 = 2.0*Omega
     c1 = c0*rot_yy
@@ -579,7 +738,7 @@ def coefficients_ft_rigid(a, inertia, cf, Omega):
     c4 = -c3*warp_y + cf_p*first_x
     c5 = -a56
     c6 = -a67
-    c = np.empty((25, a.shape[0]))
+    c = np.empty((25,) + points)
     c[0] = one * (mass)  # M: v0^(0) x v0^(0)
     c[1] = one * (first_x)  # M: v0^(0) x phi^(0)
     c[2] = one * (rot_yy)  # M: v0^(1) x v0^(1)
@@ -610,5 +769,5 @@ def coefficients_ft_rigid(a, inertia, cf, Omega):
 
 def assemble_ft_rigid(B, w, a, inertia, cf, Omega):
     """Unknowns v0, phi; rigid flap shear (theta_x = -v0'); rigid edge shear (theta_y = -u0')."""
-    c = coefficients_ft_rigid(a, inertia, cf, Omega)
-    return assemble_terms(TERMS["ft_rigid"], c, B, w, 2)
+    return assemble_terms(TERMS["ft_rigid"], _coefficients(coefficients_ft_rigid, a, inertia, cf, Omega),
+                          B, w, 2)

@@ -38,6 +38,36 @@ def test_coefficients_equal_lambdify(model):
 
 
 @pytest.mark.parametrize("model", ["wagner", "indicial"])
+def test_alike_strips_take_the_float_path(model):
+    """Strips all alike (a uniform wing in a uniform flow) take the one-point
+    path on floats, repeated: the coefficients of the arrays to round-off
+    (the one-point sums may associate differently), and bit for bit where
+    the bench cases' do; a strip that differs takes the arrays' path."""
+    kernel = KERNELS[model]
+    rng = np.random.default_rng(11)
+    rho, b, U, a, C, sinL, cosL, *rest = random_point(model, rng)
+    P = 6
+    w = rng.uniform(0.1, 1.0, P)
+    per_point = [np.full(P, x) for x in (b, U, a, C)]
+    extra = ()
+    if model == "indicial":
+        nl = aero.INDICIAL_LAGS
+        extra = (np.repeat(rng.uniform(-1, 1, (1, 4, nl + 2)), P, 0), np.repeat(rng.uniform(0.01, 3.0, (1, nl)), P, 0))
+    c = kernel.coefficients_at_points(w, rho, *per_point, sinL, cosL, *extra)
+    X = np.empty((len(kernel.INPUTS), P))          # INPUTS[0] = "1"
+    X[0] = 1.0
+    if model == "indicial":
+        X[1:1 + extra[0][0].size] = extra[0].reshape(P, -1).T
+        X[1 + extra[0][0].size:] = extra[1].T
+    arrays = kernel.distinct_coefficients(rho, *per_point, sinL, cosL, X)
+    np.testing.assert_allclose(c, arrays, rtol=1e-14, atol=1e-300)
+    assert np.all(c == c[:, :1])
+    per_point[0] = per_point[0] * np.linspace(1.0, 1.1, P)      # a tapered chord: not alike
+    c = kernel.coefficients_at_points(w, rho, *per_point, sinL, cosL, *extra)
+    assert np.array_equal(c, kernel.distinct_coefficients(rho, *per_point, sinL, cosL, X))
+
+
+@pytest.mark.parametrize("model", ["wagner", "indicial"])
 def test_assembly_equals_direct_quadrature(model):
     """Assembly kernel vs. a plain quadrature of the lambdified coefficients,
     with semi-chord, speed, offset and slope varying along the span."""

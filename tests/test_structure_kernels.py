@@ -78,3 +78,34 @@ def test_assembly_kernel_equals_term_tables(variant):
             ref[fi * N:(fi + 1) * N, fj * N:(fj + 1) * N] += w[0] * c * np.outer(B[fi, di, :, 0], B[fj, dj, :, 0])
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-12), name
     assert np.allclose(M, M.T) and np.allclose(K, K.T) and np.allclose(G, -G.T)
+
+
+@pytest.mark.parametrize("variant", [v.name for v in weak_form.VARIANTS])
+def test_uniform_section_path_is_the_array_path(variant):
+    """A beam whose points all have one section and one centrifugal stress
+    (a uniform beam at rest) takes the coefficients of one section on
+    Python floats: bit for bit the coefficients of the arrays, and the
+    round-wise sum of the rows' blocks is bit for bit ``np.add.at`` over
+    the rows (the former assembly), with varying sections too."""
+    nf, N, P = len(structure_assembly.VARIANTS[variant]), 3, 5
+    coefficients = getattr(structure_assembly, "coefficients_" + variant)
+    terms = structure_assembly.TERMS[variant]
+    B = RNG.normal(size=(nf, 3, N, P))
+    w = RNG.uniform(0.1, 1.0, P)
+    a1 = RNG.normal(size=(8, 8))
+    a1 = a1 + a1.T
+    inertia1 = RNG.uniform(0.1, 1.0, size=len(energy.INERTIA_NAMES))
+    for cf1, Omega in ((0.0, 0.0), (2.3, 1.7)):
+        a, inertia, cf = np.repeat(a1[None], P, 0), np.repeat(inertia1[None], P, 0), np.full(P, cf1)
+        expected = coefficients(a, inertia, cf, Omega)
+        assert np.array_equal(structure_assembly._coefficients(coefficients, a, inertia, cf, Omega), expected)
+        assert np.array_equal(coefficients(a1, inertia1, cf1, Omega), expected[:, 0])
+    a = a + RNG.normal(size=a.shape) * 1e-3          # varying sections: the arrays' path
+    c = structure_assembly._coefficients(coefficients, a, inertia, cf, Omega)
+    assert np.array_equal(c, coefficients(a, inertia, cf, Omega))
+    blocks = np.matmul(B[terms[:, 1], terms[:, 2]] * (c * w)[:, None, :], B[terms[:, 3], terms[:, 4]].transpose(0, 2, 1))
+    former = np.zeros((3, nf, nf, N, N))
+    np.add.at(former, (terms[:, 0], terms[:, 1], terms[:, 3]), blocks)
+    former = former.transpose(0, 1, 3, 2, 4).reshape(3, nf * N, nf * N)
+    for got, ref in zip(structure_assembly.assemble_terms(terms, c, B, w, nf), former):
+        assert np.array_equal(got, ref)
