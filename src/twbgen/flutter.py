@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg.lapack import zgesv as _zgesv
 from scipy.optimize import brentq, linear_sum_assignment
 
 from twbgen import progress as _progress
@@ -211,11 +212,15 @@ class _Coordinates(NamedTuple):
     n_struct: int
 
 
+_TINY = np.finfo(float).tiny
+
+
 def _mac(a, b, prod=None):
-    """|a^H b|^2 / (|a|^2 |b|^2) for all column pairs (``prod``: ``a^H b`` if known)."""
+    """|a^H b|^2 / (|a|^2 |b|^2) for all column pairs (``prod``: ``a^H b`` if known).
+    (``np.sum`` and ``np.outer``'s operations, without their Python wrappers.)"""
     num = np.abs(np.conj(a).T @ b if prod is None else prod) ** 2
-    den = np.outer(np.sum(np.abs(a) ** 2, 0), np.sum(np.abs(b) ** 2, 0))
-    return num / np.maximum(den, np.finfo(float).tiny)   # a zero vector correlates with nothing
+    den = np.add.reduce(np.abs(a) ** 2, 0)[:, None] * np.add.reduce(np.abs(b) ** 2, 0)[None, :]
+    return num / np.maximum(den, _TINY)   # a zero vector correlates with nothing
 
 
 def _step_products(lam0, vec0, lam, vec):
@@ -355,7 +360,8 @@ def assignment(cost):
     (it reaches the lower bound, the sum of the row minima) and the general
     solver is not needed."""
     cols = np.argmin(cost, axis=1)
-    if np.unique(cols).size == cols.size:
+    ordered = np.sort(cols)
+    if np.all(ordered[1:] != ordered[:-1]):
         return cols
     return linear_sum_assignment(cost)[1]
 
@@ -367,8 +373,8 @@ def structural_branches(system, lam, vec, struct_labels, struct_shapes, omega_re
     resembles most (``"lag"`` if none)."""
     disp = system.basis @ vec[:system.n_struct]            # structural parts of all eigenvectors
     mac = _mac(struct_shapes, disp)                       # [mode, eigenvalue]
-    labels = [struct_labels[int(np.argmax(mac[:, k]))] if mac[:, k].max() > 0.3 else "lag"
-              for k in range(vec.shape[1])]
+    labels = [struct_labels[best] if top > 0.3 else "lag"
+              for best, top in zip(np.argmax(mac, axis=0).tolist(), mac.max(axis=0).tolist())]
     candidates = np.flatnonzero(lam.imag > REAL_TOL * omega_ref)
     rows, cols = linear_sum_assignment(-mac[:, candidates])
     order = np.argsort(rows)
@@ -538,6 +544,15 @@ class _Bracket:
         return (A1 + (2.0 * value / U_ref) * A2) / U_ref
 
 
+def _solve_small(A, b):
+    """``A^-1 b`` for a small complex ``A`` (LAPACK's ``zgesv``, as
+    ``numpy.linalg.solve`` calls it, bit for bit, without its wrapper's
+    checks: a few calls per refinement step); ``None`` where ``A`` is
+    singular."""
+    _, _, x, info = _zgesv(A, b)
+    return x if info == 0 else None
+
+
 def _bordered_solve(A, x, lam, c, dA=None):
     """Newton's correction ``(p, alpha)`` of the eigenpair ``(x, lambda)`` of
     ``A`` on the bordered system ``(A - lambda I) x = 0``, ``c^H x = 1``:
@@ -558,11 +573,8 @@ def _bordered_solve(A, x, lam, c, dA=None):
     rhs[n, 0] = 1.0 - np.vdot(c, x)
     if dA is not None:
         rhs[:n, 1] = -(dA @ x)
-    try:
-        sol = np.linalg.solve(M, rhs)
-    except np.linalg.LinAlgError:
-        return None
-    if not np.all(np.isfinite(sol)):
+    sol = _solve_small(M, rhs)
+    if sol is None or not np.all(np.isfinite(sol)):
         return None
     return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
 
@@ -580,12 +592,11 @@ def _eigenpair_near(A, shift, start, omega_ref, dA=None):
     shifted = A.astype(complex)
     shifted.flat[::A.shape[0] + 1] -= shift
     x = np.asarray(start, dtype=complex)
-    try:
-        for _ in builtins.range(INVERSE_STEPS):
-            x = np.linalg.solve(shifted, x)
-            x /= np.linalg.norm(x)
-    except np.linalg.LinAlgError:
-        return None
+    for _ in builtins.range(INVERSE_STEPS):
+        x = _solve_small(shifted, x)
+        if x is None:
+            return None
+        x /= np.linalg.norm(x)
     if not np.all(np.isfinite(x)):
         return None
     lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1

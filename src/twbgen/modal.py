@@ -81,11 +81,13 @@ def energy_fractions(model, vec):
         if idx.size:
             xs = vec[idx]
             shares[g] = np.maximum(np.real(np.sum(np.conj(xs) * (model.M[np.ix_(idx, idx)] @ xs), axis=0)), 0.0)
-    out = []
-    for k in range(vec.shape[1]):
-        total = sum(float(v[k]) for v in shares.values()) or 1.0
-        out.append({g: float(v[k]) / total for g, v in shares.items()})
-    return out
+    if not shares:
+        return [{} for _ in range(vec.shape[1])]
+    groups = list(shares)
+    parts = np.array([shares[g] for g in groups])            # [group, mode]
+    total = parts.sum(axis=0)                                # the groups in order, as a running sum
+    fractions = (parts / np.where(total == 0.0, 1.0, total)).T.tolist()
+    return [dict(zip(groups, row)) for row in fractions]
 
 
 def label_modes(fractions):

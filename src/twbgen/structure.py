@@ -105,14 +105,14 @@ def box_sections(case, z):
     d = box.height * (1.0 - eta * (1.0 - box.height_taper))
     beta = math.radians(box.pretwist_tip_deg) * eta
     materials = (mat.E1, mat.E2, mat.G12, mat.G13, mat.G23, mat.nu12, mat.density)
-    geometry = [np.broadcast_to(np.asarray(x, dtype=float), np.shape(z)) for x in (theta, h, l, d, beta)]
-    if z.size and all(np.all(x == x.flat[0]) for x in geometry):
+    geometry = [np.asarray(x, dtype=float) for x in (theta, h, l, d, beta)]
+    if z.size and all(x.ndim == 0 or bool(np.all(x == x.flat[0])) for x in geometry):
         # a uniform box: one section on plain floats (the generated function's
         # cost is its operation count, not the number of points)
         a, inertia = section(*(float(x.flat[0]) for x in geometry), *materials)
-        return (np.broadcast_to(a, np.shape(z) + a.shape).copy(),
-                np.broadcast_to(inertia, np.shape(z) + inertia.shape).copy())
-    return section(*geometry, *materials)
+        return np.repeat(a[None], z.size, axis=0).reshape(np.shape(z) + a.shape), \
+            np.repeat(inertia[None], z.size, axis=0).reshape(np.shape(z) + inertia.shape)
+    return section(*(np.broadcast_to(x, np.shape(z)) for x in geometry), *materials)
 
 
 def tabulated_sections(case, z, coupling=True):
