@@ -99,8 +99,50 @@ def assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group):
     the quadrature done once for all groups."""
     blocks = _product_blocks(tables, c, B, w, active)
     for g, outs in enumerate(outs_by_group):
-        if outs is not None:
-            _scatter(tables, np.where((group == g)[:, None, None], blocks, 0.0), lag0, outs)
+        if outs is None:
+            continue
+        ncols = tuple(out.shape[1] for out in outs)
+        first, rounds, places = _group_plan(tables, group, g, B.shape[2], int(lag0), ncols)
+        summed = blocks[first]
+        for targets, products in rounds:
+            summed[targets] += blocks[products]
+        for k, (out, (rows, index)) in enumerate(zip(outs, places)):
+            if rows is None:
+                continue
+            if not out.flags.c_contiguous:
+                raise ValueError(f"{tables.operators[k]}: the output arrays must be C-contiguous")
+            out.reshape(-1)[index] += summed[rows]     # distinct blocks: no index repeats
+
+
+def _group_plan(tables, group, g, N, lag0, ncols):
+    """What :func:`assemble_terms_grouped` adds for group ``g``: the targets
+    that some product of the group fills, each with the group's products in
+    their order (``first``, then ``rounds`` of ``(targets, products)``, the
+    k-th further product of every target that has one), and per output the
+    targets' rows in that list and their flat indices.  The sums are
+    :func:`_scatter`'s with the other groups' products left out instead of
+    zeroed (the same numbers).  Kept per table set."""
+    key = ("group", group.tobytes(), g, N, lag0, ncols)
+    if key in tables.scatter_cache:
+        return tables.scatter_cache[key]
+    index = _scatter_index(tables, N, lag0, ncols)
+    members = [[q for q in tables.contributions[t] if group[q] == g] for t in range(len(tables.targets))]
+    filled = [t for t, qs in enumerate(members) if qs]
+    first = np.array([members[t][0] for t in filled], dtype=np.int64)
+    rounds = []
+    for r in range(1, max((len(members[t]) for t in filled), default=1)):
+        rows = [i for i, t in enumerate(filled) if len(members[t]) > r]
+        rounds.append((np.array(rows, dtype=np.int64), np.array([members[filled[i]][r] for i in rows], dtype=np.int64)))
+    places = []
+    for k in range(len(ncols)):
+        lo, hi = tables.groups[k]
+        rows = [i for i, t in enumerate(filled) if lo <= t < hi]
+        if index[k] is None or not rows:
+            places.append((None, None))
+        else:
+            places.append((np.array(rows, dtype=np.int64), index[k][np.array([filled[i] - lo for i in rows])]))
+    tables.scatter_cache[key] = (first, tuple(rounds), tuple(places))
+    return tables.scatter_cache[key]
 
 
 def shares_by_point(tables, c, B, w, active, lag0, shapes):

@@ -239,3 +239,24 @@ def test_wagner_parts_by_speed_power_sum_to_the_assembly():
     omega = 1.7
     U2 = ao.assemble("wagner", "legendre", 5, 10.0, z, w, b, omega * r, np.zeros(40), a, cl, sweep=0.3, density=1.1)
     np.testing.assert_allclose(omega ** 2 * p2r.Ka, U2.Ka, rtol=1e-13, atol=1e-13 * np.abs(U2.Ka).max())
+
+
+def test_grouped_assembly_is_the_assembly_of_each_group():
+    """``assemble_by_speed_power`` sums each power's products alone: bit for
+    bit the plain assembly with the other powers' coefficients set to zero
+    (the grouped sums leave those products out instead of adding zeros)."""
+    from twbgen.aero import operators as ao
+    z, w = gauss_points(9.0, 12)
+    B = ao._field_basis(None, "legendre", 4, z, 9.0)
+    rng = np.random.default_rng(7)
+    c = aero_wagner.coefficients_at_points(w, 1.1, 0.5 + 0.02 * z, np.ones(z.size), -0.2 + 0.01 * z,
+                                           rng.uniform(5.0, 6.5, z.size), 0.2, 0.98)
+    N, nl = B.shape[2], len(aero_wagner.LAGS)
+    outs = [ao._zero_operators(N, nl) for _ in ao.SPEED_POWERS]
+    aero_wagner.assemble_by_speed_power(c, B, w, np.ones(z.size, bool), 0, outs)
+    for d in ao.SPEED_POWERS:
+        ref = ao._zero_operators(N, nl)
+        aero_wagner.assemble_terms(np.where((aero_wagner.SPEED_POWER == d)[:, None], c, 0.0), B, w,
+                                   np.ones(z.size, bool), 0, ref)
+        for got, expected in zip(outs[d], ref):
+            np.testing.assert_array_equal(got, expected)

@@ -345,8 +345,11 @@ class AeroelasticModel:
             values = np.asarray(values, dtype=float)
             speeds = values * self.case.aero.speed_of_sound if self.vary == "mach" else values
             s = speeds / U_ref
-            A = A0 + s[:, None, None] * A1 + (s * s)[:, None, None] * A2
-            if not np.all(np.isfinite(A)):
+            # A0 + s A1 + s^2 A2, added in that order, in place
+            A = np.multiply(s[:, None, None], A1)
+            A += A0
+            A += np.multiply((s * s)[:, None, None], A2, out=np.empty_like(A))
+            if not np.isfinite(A).all():
                 raise NumericalError("aeroelastic state matrix contains NaN or inf")
             return A
         points = [self.point(v) for v in values]
