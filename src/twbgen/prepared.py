@@ -317,22 +317,50 @@ class AeroelasticModel:
     def _speed_affine(self, U_ref):
         """Pieces ``A0, A1, A2`` of ``A(U) = A0 + s A1 + s^2 A2``, ``s = U / U_ref``,
         from the operators' parts by power of U (exact, one quadrature), or
-        ``None`` if the left-hand side of the pencil would depend on U."""
-        parts = [self._reduce(ops, self.fixed, self.shapes) for ops in self._wagner_parts()]
-        (ops0, structural, _), *higher = parts
-        lhs, rhs0 = _lhs_rhs(ops0, *structural)
-        n = structural[0].shape[0]
-        zero = np.zeros((n, n))
-        sides = [rhs0]
-        for d, (ops, _, _) in enumerate(higher, start=1):
-            if np.any(ops.Ma) or np.any(ops.S2):
-                return None      # a U-dependent left-hand side: no affine split
-            rhs = _lhs_rhs(ops, zero, zero, zero)[1]
-            rhs[:n, n:2 * n] = 0.0       # the kinematic identity belongs to the U^0 part
-            sides.append(U_ref ** d * rhs)
-        size = rhs0.shape[1]
-        pieces = np.linalg.solve(lhs, np.hstack(sides))         # one factorization for the three
-        return U_ref, [np.ascontiguousarray(pieces[:, d * size:(d + 1) * size]) for d in range(len(sides))]
+        ``None`` if the left-hand side of the pencil would depend on U.
+
+        The pencil of :meth:`AeroOperators.pencil` on the route's coordinates
+        (:meth:`_reduce`), its sides filled directly: the U^0 part with the
+        structure and the kinematic identity, the U^d parts (d > 0) alone and
+        scaled by ``U_ref^d``; one factorization for the three."""
+        parts = self._wagner_parts()
+        if any(np.any(ops.Ma) or np.any(ops.S2) for ops in parts[1:]):
+            return None      # a U-dependent left-hand side: no affine split
+        if self.route == "modal":
+            shapes, (Ms, Gs, Ks) = self.shapes, self.projected
+        else:       # the Galerkin vector: the v0, phi rows of the identity embed the operators
+            shapes, (Ms, Gs, Ks) = np.eye(self.size), (self.fixed.M, self.fixed.G, self.fixed.K)
+        P = shapes[self._aero_rows]               # the v0, phi rows of the coordinates
+        PT = P.T
+        n, nl = Ms.shape[0], parts[0].n_lag
+        size = 2 * n + nl
+        eye = np.eye(n)
+        lhs = np.zeros((size, size))
+        lhs[:n, :n] = eye
+        lhs[n:2 * n, n:2 * n] = Ms + PT @ parts[0].Ma @ P
+        lhs[2 * n:, n:2 * n] = -(parts[0].S2 @ P)
+        lhs[2 * n:, 2 * n:] = parts[0].E
+        sides = np.zeros((size, len(parts) * size))
+        rhs = np.zeros((size, size))
+        for d, ops in enumerate(parts):
+            Ka, Ca = PT @ ops.Ka @ P, PT @ ops.Ca @ P
+            if d == 0:
+                rhs[:n, n:2 * n] = eye             # the kinematic identity belongs to the U^0 part
+                Ka, Ca = Ks + Ka, Gs + Ca
+            rhs[n:2 * n, :n] = -Ka
+            rhs[n:2 * n, n:2 * n] = -Ca
+            rhs[n:2 * n, 2 * n:] = PT @ ops.G
+            rhs[2 * n:, :n] = ops.S0 @ P
+            rhs[2 * n:, n:2 * n] = ops.S1 @ P
+            rhs[2 * n:, 2 * n:] = -ops.Lam
+            block = sides[:, d * size:(d + 1) * size]
+            if d == 0:
+                block[:] = rhs
+                rhs[:n, n:2 * n] = 0.0
+            else:
+                np.multiply(U_ref ** d, rhs, out=block)
+        pieces = np.linalg.solve(lhs, sides)
+        return U_ref, [np.ascontiguousarray(pieces[:, d * size:(d + 1) * size]) for d in range(len(parts))]
 
     # -- systems ------------------------------------------------------------------
     def state_matrices(self, values):
