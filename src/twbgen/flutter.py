@@ -301,8 +301,9 @@ def _batched_assignments(prev_lam, lam, prod):
     part = np.multiply(prod.imag, prod.imag)
     lower -= part
     best = np.argmin(lower, axis=2)                              # [step, row]
-    lam_best = np.take_along_axis(lam, best, axis=1)
-    prod_best = np.take_along_axis(prod, best[:, :, None], axis=2)[:, :, 0]
+    steps = np.arange(best.shape[0])[:, None]
+    lam_best = lam[steps, best]
+    prod_best = prod[steps, np.arange(best.shape[1])[None, :], best]
     dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
     cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None] + 1.0
     cost_best -= prod_best.real * prod_best.real
