@@ -266,7 +266,7 @@ class AeroelasticModel:
     def _gram_E(self, template):
         if self._E is None:
             gram = (self.B_aero[1, 0] * self.w) @ self.B_aero[1, 0].T
-            self._E = np.kron(np.eye(len(template.lag_names)), gram)
+            self._E = aero_ops.lag_gram(gram, len(template.lag_names))
         return self._E
 
     def _reduce(self, ops, struct, shapes):

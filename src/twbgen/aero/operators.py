@@ -43,6 +43,7 @@ states keep their N-term Galerkin expansion, exact for varying ``U/b``).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -235,6 +236,25 @@ def _zero_operators(N, lag_fields):
             np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, nl)))
 
 
+def _per_point(x, npts):
+    """``x`` as a contiguous float array of one value per point (scalars broadcast)."""
+    x = np.asarray(x, dtype=float)
+    if x.shape == (npts,) and x.flags.c_contiguous:
+        return x
+    return np.ascontiguousarray(np.broadcast_to(x, (npts,)))
+
+
+def lag_gram(gram, fields):
+    """``E = I (x) Gram``: the Gram matrix of the trial functions on the
+    diagonal block of each of ``fields`` lag fields (``np.kron``'s values,
+    without its general product)."""
+    N = gram.shape[0]
+    E = np.zeros((fields * N, fields * N))
+    for j in range(fields):
+        E[j * N:(j + 1) * N, j * N:(j + 1) * N] = gram
+    return E
+
+
 def _field_basis(B, basis_kind, N, z_q, length):
     """``B[f, d, k, p]`` for f = v0, phi, lag fields and d = 0, 1 from the
     forms :func:`assemble` accepts (see there)."""
@@ -269,7 +289,7 @@ def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_
     from twbgen_generated import aero_wagner
     z_q = np.asarray(z_q, dtype=float)
     npts = z_q.size
-    arr = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (npts,)))
+    arr = functools.partial(_per_point, npts=npts)
     w_q, b_q, a_q, cl_q = map(arr, (w_q, b_q, a_q, lift_slope_q))
     w_sum = w_q if weights is None else arr(weights)
     B = _field_basis(B, basis_kind, N, z_q, length)
@@ -280,7 +300,7 @@ def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_
     aero_wagner.assemble_by_speed_power(c, B, w_sum, np.ones(npts, bool), 0,
                                         [outs.get(d) for d in range(max(SPEED_POWERS) + 1)])
     gram = (B[2, 0] * w_q) @ B[2, 0].T
-    E = np.kron(np.eye(len(aero_wagner.LAGS)), gram)
+    E = lag_gram(gram, len(aero_wagner.LAGS))
     names = tuple(f"wagner.{n}" for n in aero_wagner.LAGS)
     comp = np.zeros(npts, bool)
     return [AeroOperators(N, names, *outs[d][:4], E, outs[d][7], *outs[d][4:7], comp) for d in powers]
@@ -311,7 +331,7 @@ def assemble(model, basis_kind, N, length, z_q, w_q, b_q, U_q, mach_q, a_q, lift
         raise CaseError(f"aero.model = {model!r}: expected one of {MODELS}")
     z_q = np.asarray(z_q, dtype=float)
     npts = z_q.size
-    arr = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (npts,)))
+    arr = functools.partial(_per_point, npts=npts)
     w_q, b_q, U_q, mach_q, a_q, cl_q = map(arr, (w_q, b_q, U_q, mach_q, a_q, lift_slope_q))
     B = _field_basis(B, basis_kind, N, z_q, length)
     N = B.shape[2]
@@ -357,7 +377,7 @@ def assemble(model, basis_kind, N, length, z_q, w_q, b_q, U_q, mach_q, a_q, lift
                active, lag0, Ma, Ca, Ka, G, S2, S1, S0, Lam)
         lag0 += len(lags)
     gram = (B[2, 0] * w_q) @ B[2, 0].T
-    E = np.kron(np.eye(len(lag_names)), gram) if lag_names else np.zeros((0, 0))
+    E = lag_gram(gram, len(lag_names))
     ops = AeroOperators(N, lag_names, Ma, Ca, Ka, G, E, Lam, S2, S1, S0, comp)
     return _final_lags(ops, used, indicial_functions)
 
@@ -414,7 +434,7 @@ def assemble_derivative(model, N, z_q, w_q, b_q, U_q, mach_q, a_q, lift_slope_q,
                "indicial": (aero_indicial, aero_indicial_derivatives)}
     z_q = np.asarray(z_q, dtype=float)
     npts = z_q.size
-    arr = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (npts,)))
+    arr = functools.partial(_per_point, npts=npts)
     w_q, b_q, U_q, mach_q, a_q, cl_q = map(arr, (w_q, b_q, U_q, mach_q, a_q, lift_slope_q))
     B = np.ascontiguousarray(np.asarray(B, dtype=float)[:, :2])
     N = B.shape[2]
