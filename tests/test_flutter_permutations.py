@@ -188,16 +188,3 @@ def test_costs_are_track_costs_to_round_off():
         assert np.abs(cost[j] - expected).max() < 1e-2 * fl.TIE_MARGIN
         assert np.allclose(prod[j], np.conj(vec[j]).T @ vec[j + 1], rtol=0.0, atol=1e-14)
 
-
-@pytest.mark.parametrize("steps", [1, 2, 3, 7, 52, 200])
-def test_composed_permutations_are_the_step_by_step_ones(steps):
-    """:func:`_composed` (prefix compositions by doubling) gives every
-    step's permutation ``perm[k] = cols[k][perm[k - 1]]``."""
-    rng = np.random.default_rng(steps)
-    cols = np.array([rng.permutation(9) for _ in range(steps)])
-    perm, expected = rng.permutation(9), []
-    start = perm
-    for c in cols:
-        perm = c[perm]
-        expected.append(perm)
-    assert np.array_equal(fl._composed(cols, start), np.array(expected))

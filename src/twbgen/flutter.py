@@ -394,19 +394,6 @@ def switch_mask(case, vary, value):
     return struct.z, compressible_mask(c, struct.z, mach)
 
 
-def _composed(cols, start):
-    """The permutations after each of the steps ``cols[k]`` from ``start``:
-    ``perm[k] = cols[k][perm[k - 1]]``, ``perm[-1] = start``, as prefix
-    compositions (doubling: log2 of the steps batched index operations
-    instead of one per step; integers, so the same permutations)."""
-    prefix = cols.copy()               # prefix[k] = cols[k] o ... o cols[0] once done
-    shift = 1
-    while shift < prefix.shape[0]:
-        prefix[shift:] = np.take_along_axis(prefix[shift:], prefix[:-shift], axis=1)
-        shift *= 2
-    return prefix[:, start]
-
-
 def _track_grid(sweep, values, omega_ref, progress=False):
     """The grid along P, solved in chunks of stacked eigen-decompositions and
     tracked by eigenvector correlation: ``raw[j]`` are point j's eigenvalues
@@ -453,19 +440,16 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the batched costs would not be used
             collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
-        done = 0
-        for jj in np.flatnonzero(cols[:, 0] < 0).tolist() + [cols.shape[0]]:
-            if jj > done:        # decided steps done .. jj - 1: their permutations composed
-                perm[first + done + 1:first + jj + 1] = _composed(cols[done:jj], perm[first + done])
-            if jj < cols.shape[0]:
-                # :func:`track` itself, on the branches in their order (its
+        for jj in builtins.range(cols.shape[0]):
+            j = first + jj
+            if cols[jj, 0] >= 0:
+                perm[j + 1] = cols[jj][perm[j]]
+            else:      # :func:`track` itself, on the branches in their order (its
                 # product of the eigenvectors is the batched one, rows permuted)
-                j = first + jj
                 prev_vec = last[1] if j < start else vec_c[j - start]
                 cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
                                    vec_c[j + 1 - start], prods[jj][perm[j]])
                 perm[j + 1] = assignment(cost)
-            done = jj + 1
         if first_unstable is None:
             bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
             if bad.any():
