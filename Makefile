@@ -36,6 +36,7 @@ bench: $(STAMP)
 	PYTHONPATH=$(CURDIR) $(PY) bench/run.py
 	PYTHONPATH=$(CURDIR) $(PY) bench/sweep.py
 	PYTHONPATH=$(CURDIR) $(PY) bench/runtime.py
+	PYTHONPATH=$(CURDIR) $(PY) bench/instructions.py
 	PYTHONPATH=$(CURDIR) $(PY) bench/continuation.py
 	PYTHONPATH=$(CURDIR) $(PY) bench/integrator.py
 	PYTHONPATH=$(CURDIR) $(PY) bench/sections.py
