@@ -545,6 +545,12 @@ class _Bracket:
         return (A1 + (2.0 * value / U_ref) * A2) / U_ref
 
 
+def _norm(x):
+    """2-norm of a complex vector: ``numpy.linalg.norm``'s operations for
+    one, without its wrapper."""
+    return math.sqrt(x.real.dot(x.real) + x.imag.dot(x.imag))
+
+
 def _solve_small(A, b):
     """``A^-1 b`` for a small complex ``A`` (LAPACK's ``zgesv``, as
     ``numpy.linalg.solve`` calls it, bit for bit, without its wrapper's
@@ -597,7 +603,7 @@ def _eigenpair_near(A, shift, start, omega_ref, dA=None):
         x = _solve_small(shifted, x)
         if x is None:
             return None
-        x /= np.linalg.norm(x)
+        x /= _norm(x)
     if not np.all(np.isfinite(x)):
         return None
     lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
@@ -608,7 +614,7 @@ def _eigenpair_near(A, shift, start, omega_ref, dA=None):
             return None
         p, alpha, beta = step
         x, lam = x + p, lam + alpha
-        if np.linalg.norm(p) <= PAIR_TOL * np.linalg.norm(x) and abs(alpha) <= PAIR_TOL * max(abs(lam), omega_ref):
+        if _norm(p) <= PAIR_TOL * _norm(x) and abs(alpha) <= PAIR_TOL * max(abs(lam), omega_ref):
             return x, lam, beta
     return None
 

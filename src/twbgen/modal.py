@@ -76,11 +76,13 @@ def energy_fractions(model, vec):
     shares, from coupling blocks left out, count as zero)."""
     shares = {}
     for g, names in GROUPS.items():
-        idx = np.concatenate([np.arange(model.M.shape[0])[model.field_slice(f)]
-                              for f in names if f in model.fields] or [np.array([], int)])
-        if idx.size:
+        rows = [r for f in names if f in model.fields for r in range(*model.field_slice(f).indices(model.M.shape[0]))]
+        if rows:
+            idx = np.array(rows)
             xs = vec[idx]
-            shares[g] = np.maximum(np.real(np.sum(np.conj(xs) * (model.M[np.ix_(idx, idx)] @ xs), axis=0)), 0.0)
+            # the group's mass block M[idx, idx]; np.sum's and np.real's operations, unwrapped
+            energy = np.add.reduce(np.conj(xs) * (model.M[idx][:, idx] @ xs), 0)
+            shares[g] = np.maximum(energy.real, 0.0)
     if not shares:
         return [{} for _ in range(vec.shape[1])]
     groups = list(shares)
