@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import twbgen
-from twbgen.case import case_from_dict
+from twbgen.case import case_from_dict, example_path
 
 # Thesis Tables 2-5..2-8 "present study" and NASTRAN columns (Hz), Table 2-4 box
 # read as mid-line dimensions (0.254 x 0.0681 m, h = 0.0102 m): the outer
@@ -135,3 +135,29 @@ def test_convergence_and_basis_equivalence(table_2_4_box):
     legendre = np.array(twbgen.modes(case, count=6, trial_functions=7, basis="legendre").frequencies_hz)
     monomial = np.array(twbgen.modes(case, count=6, trial_functions=7, basis="monomial").frequencies_hz)
     assert np.allclose(legendre, monomial, rtol=1e-6, atol=0)
+
+
+def test_structural_modes_are_scipys_and_fail_clearly():
+    """``aeroelastic.structural_modes`` calls LAPACK's dsygvx directly: bit
+    for bit ``scipy.linalg.eigh(K, M, subset_by_index=...)``; a mass matrix
+    that is not positive definite, or NaN in the matrices, is a
+    NumericalError naming it, not a LAPACK traceback."""
+    import dataclasses
+
+    import scipy.linalg as sla
+
+    from twbgen.aeroelastic import structural_modes
+    from twbgen.errors import NumericalError
+    from twbgen.structure import structural_model
+    for name in ("table_4_3_cas_m75", "nrel5mw_flutter", "barmby_40a"):
+        s = structural_model(twbgen.load_case(example_path(name)))
+        w2, phi = structural_modes(s, 6)
+        ref = sla.eigh(s.K, s.M, subset_by_index=[0, 5])
+        assert np.array_equal(w2, ref[0]) and np.array_equal(phi, ref[1])
+    M = s.M.copy()
+    M[0, :] = M[:, 0] = 0.0
+    with pytest.raises(NumericalError, match="mass matrix is not positive definite"):
+        structural_modes(dataclasses.replace(s, M=M), 6)
+    M[0, 0] = np.nan
+    with pytest.raises(NumericalError, match="NaN or inf"):
+        structural_modes(dataclasses.replace(s, M=M), 6)

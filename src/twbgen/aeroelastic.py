@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
+from scipy.linalg import lapack as sla_lapack
 
 from twbgen.aero import lift_slope as lift_slope_mod
 from twbgen.aero import operators as aero_ops
@@ -159,14 +159,29 @@ class AeroelasticSystem:
 
 
 def structural_modes(struct, m):
-    """Real undamped modes of (K, M), mass normalised: (omega^2, Phi)."""
-    try:
-        w2, phi = sla.eigh(struct.K, struct.M, subset_by_index=[0, min(m, struct.M.shape[0]) - 1])
-    except (np.linalg.LinAlgError, ValueError) as exc:
-        from twbgen.structure import conditioning_hint
-        raise NumericalError(f"structural eigen-solver failed: {exc}"
-                             f"{conditioning_hint(struct.basis, struct.trial_functions)}") from exc
-    return w2, phi
+    """Real undamped modes of (K, M), mass normalised: (omega^2, Phi), the
+    first ``m``.  LAPACK's ``dsygvx`` for the lowest ``m`` (what
+    ``scipy.linalg.eigh(K, M, subset_by_index=...)`` calls, bit for bit),
+    called directly: its wrapper's checks cost more than the solve of a
+    small problem."""
+    K, M = struct.K, struct.M
+    n = M.shape[0]
+    from twbgen.structure import conditioning_hint
+    hint = conditioning_hint(struct.basis, struct.trial_functions)
+    if not (np.isfinite(K).all() and np.isfinite(M).all()):
+        raise NumericalError(f"structural eigen-solver failed: the structural matrices contain NaN or inf{hint}")
+    count = min(m, n)
+    if count < 1:
+        raise NumericalError(f"structural eigen-solver failed: {m} modes requested of {n} unknowns")
+    work, info = sla_lapack.dsygvx_lwork(n, uplo="L")
+    w2, phi, found, _, info = sla_lapack.dsygvx(K, M, itype=1, jobz="V", range="I", uplo="L", il=1, iu=count,
+                                                lwork=int(work.real) if info == 0 else max(1, 8 * n))
+    if info > n:
+        raise NumericalError(f"structural eigen-solver failed: the leading minor of order {info - n} of the mass "
+                             f"matrix is not positive definite{hint}")
+    if info != 0:
+        raise NumericalError(f"structural eigen-solver failed: LAPACK dsygvx info = {info}{hint}")
+    return w2[:found], phi[:, :found]
 
 
 def build_system(case, route="modal", modes=None, rotating=None, struct=None, shapes=None,
