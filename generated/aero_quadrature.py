@@ -112,13 +112,16 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     N, P = B.shape[2], w.shape[0]
     wc = c[tables.products[:, 0]] * w
     wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    live = np.any(wc != 0.0, axis=1)
+    live = np.any(wc != 0.0, axis=1).tolist()
     left = B[tables.products[:, 1], 0] * wc[:, None, :]
     right = B[tables.products[:, 2], tables.products[:, 3]]
     index = _scatter_index(tables, N, int(lag0), tuple(int(shape[1]) for shape in shapes))
     offsets = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    # the blocks listed first, then summed in place in one output array (no
-    # per-block arrays: they would be fresh pages of memory at every call)
+    # the blocks listed first, then filled in one array ``[block, i, j, p]``
+    # (the points innermost: long loops): every block's first product written
+    # into it, its further products added level by level (each level one
+    # broadcast product over the blocks that have one, so the sums are in the
+    # order of the products, as one add per product would give)
     columns, filled = [], []
     for k in range(len(shapes)):
         if index[k] is None:
@@ -131,11 +134,12 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
                 filled.append(products)
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
-    values = np.zeros((P, len(filled), N, N))
-    outer = np.empty((P, N, N))
-    for n, products in enumerate(filled):
-        block = values[:, n]
-        for q in products:
-            np.multiply(left[q].T[:, :, None], right[q].T[:, None, :], out=outer)
-            block += outer
-    return np.concatenate(columns), values.reshape(P, len(filled) * N * N)
+    values = np.empty((len(filled), N, N, P))
+    first = [products[0] for products in filled]
+    np.multiply(left[first][:, :, None, :], right[first][:, None, :, :], out=values)
+    for level in range(1, max(len(products) for products in filled)):
+        blocks = [n for n, products in enumerate(filled) if len(products) > level]
+        more = [filled[n][level] for n in blocks]
+        values[blocks] += left[more][:, :, None, :] * right[more][:, None, :, :]
+    # ``values[p, n]`` as a view (column-major; a matrix product takes it as it is)
+    return np.concatenate(columns), values.reshape(len(filled) * N * N, P).T
