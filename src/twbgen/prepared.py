@@ -227,17 +227,19 @@ class AeroelasticModel:
         P = self.z.size
         r = self.case.operating.hub_radius + self.z
         cl = self._wagner_lift_slopes()
-        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl)
-        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl)
+        from twbgen_generated import aero_wagner
+        # the coefficients at U = 1, once for the three sums (the weights
+        # enter only the sums)
+        c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
+                                               math.sin(self.sweep), math.cos(self.sweep))
+        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl, coefficients=c)
+        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl, coefficients=c)
 
         def flat(ops):
             return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
-        from twbgen_generated import aero_wagner
         B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
         shapes = [getattr(part0, k).shape for k in self._OPERATORS]
-        c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
-                                               math.sin(self.sweep), math.cos(self.sweep))
-        c[aero_wagner.SPEED_POWER != 1] = 0.0
+        c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
         used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
         T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
         # Where the pieces go, so that the per-point sums are dense slices
@@ -305,14 +307,16 @@ class AeroelasticModel:
         return lift_slope_mod.strip_lift_slopes(self.case.aero.lift_slope, zeros, zeros.astype(bool),
                                                 self.aspect_ratio, self.sweep)
 
-    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None):
+    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None, coefficients=None):
         """The Wagner operators split by power of the flow speed
         (:func:`twbgen.aero.operators.wagner_by_speed_power`) on the prepared
-        strips (``cl``: their lift slopes, :meth:`_wagner_lift_slopes`)."""
+        strips (``cl``: their lift slopes, :meth:`_wagner_lift_slopes`;
+        ``coefficients``: the kernel's coefficients at U = 1, if computed)."""
         cl = self._wagner_lift_slopes() if cl is None else cl
         return aero_ops.wagner_by_speed_power(self.basis_kind, self.N, self.length, self.z, self.w, self.b_q,
                                               self.a_q, cl, sweep=self.sweep, density=self.case.aero.density,
-                                              B=self.B_aero, weights=weights, powers=powers)
+                                              B=self.B_aero, weights=weights, powers=powers,
+                                              coefficients=coefficients)
 
     def _speed_affine(self, U_ref):
         """Pieces ``A0, A1, A2`` of ``A(U) = A0 + s A1 + s^2 A2``, ``s = U / U_ref``,

@@ -253,7 +253,7 @@ SPEED_POWERS = (0, 1, 2)
 
 
 def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_q, sweep=0.0,
-                          density=1.225, B=None, weights=None, powers=SPEED_POWERS):
+                          density=1.225, B=None, weights=None, powers=SPEED_POWERS, coefficients=None):
     """The Wagner operators split by the power of the flow speed: ``parts[d]``
     such that the operators of :func:`assemble` (``model = "wagner"``) at a
     speed ``U`` uniform over the strips are ``sum_d U^d parts[d]``, exactly.
@@ -265,7 +265,10 @@ def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_
     power, from one quadrature.  ``weights`` (default ``w_q``) replaces the
     quadrature weights of the sums (``w r^2``: the ``Omega^2 r^2`` part of a
     rotating blade's ``U^2``); ``E`` keeps the Gram matrices of ``w_q``.
-    ``powers``: the parts returned (in that order)."""
+    ``powers``: the parts returned (in that order).  ``coefficients``: the
+    kernel's distinct coefficients at U = 1 on these strips
+    (``aero_wagner.coefficients_at_points``), if already computed; they do
+    not depend on the weights, which enter the sums only."""
     from twbgen_generated import aero_wagner
     z_q = np.asarray(z_q, dtype=float)
     npts = z_q.size
@@ -275,7 +278,8 @@ def wagner_by_speed_power(basis_kind, N, length, z_q, w_q, b_q, a_q, lift_slope_
     B = _field_basis(B, basis_kind, N, z_q, length)
     N = B.shape[2]
     sinL, cosL = math.sin(sweep), math.cos(sweep)
-    c = aero_wagner.coefficients_at_points(w_sum, density, b_q, np.ones(npts), a_q, cl_q, sinL, cosL)
+    c = aero_wagner.coefficients_at_points(w_sum, density, b_q, np.ones(npts), a_q, cl_q, sinL, cosL) \
+        if coefficients is None else coefficients
     outs = {d: _zero_operators(N, len(aero_wagner.LAGS)) for d in powers}
     aero_wagner.assemble_by_speed_power(c, B, w_sum, np.ones(npts, bool), 0,
                                         [outs.get(d) for d in range(max(SPEED_POWERS) + 1)])
