@@ -148,7 +148,7 @@ class AeroelasticModel:
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
         # built on first use: the rotating blade's standard-form modal problem,
         # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
-        self._dK = self._slices = self._standard = None
+        self._dK = self._slices = self._standard = self._structure = None
         self._E = self._gram_inv = self._flat = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
@@ -404,46 +404,68 @@ class AeroelasticModel:
         per-point LAPACK/BLAS calls as for one point; the strip speeds of
         all points in one matrix product, whose rows may differ from a
         single point's by round-off: BLAS forwards a one-row product to its
-        matrix-vector kernel)."""
+        matrix-vector kernel).  The operators that are adjacent in the flat
+        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) and the structural matrices
+        (``M, G(1), K0, dK``) are projected as one stack each: the same
+        products, matrix by matrix, as one call each.
+
+        (``Phi^T M Phi = I`` and ``Phi^T K Phi = diag(omega^2)`` hold to
+        round-off but are projected all the same: the batched tracking's
+        tie between the two real roots of the Table 4-8 blade's 2F pair,
+        ``tests/test_flutter_batched.py``, flips on a change of 1e-13.)"""
         pieces = self.strips
         k = len(points)
         omegas = [p["omega"] for p in points]
         inflows = [p["inflow"] for p in points]
+        om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
         if self.fixed is not None:
             shapes = np.broadcast_to(self.shapes, (k,) + self.shapes.shape)
             Ms, Gs, Ks = (np.broadcast_to(X, (k,) + X.shape) for X in self.projected)
         else:
             shapes = self._rotating_modes(omegas)
-            om = np.asarray(omegas, dtype=float)[:, None, None]
-            PT = shapes.transpose(0, 2, 1)
-            Ms = np.matmul(np.matmul(PT, self.at_rest.M), shapes)
-            Gs = om * np.matmul(np.matmul(PT, self.spun.G), shapes)
-            Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
-                + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
-        om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
+            om = om_[:, :, None]
+            projected = np.matmul(np.matmul(shapes.transpose(0, 2, 1)[:, None], self._structure_stack()),
+                                  shapes[:, None])
+            Ms, Gs = projected[:, 0], om * projected[:, 1]
+            Ks = projected[:, 2] + om * om * projected[:, 3]
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
         flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
-        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
-                                           for a, b, shape in self._strip_slices(pieces))
+        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
+        n_ops = pieces["shapes"][0]
         P = shapes[:, self._aero_rows]
         PT = P.transpose(0, 2, 1)
-        Ma, Ca, Ka = (np.matmul(np.matmul(PT, X), P) for X in (Ma, Ca, Ka))
-        Ga, S2, S1, S0 = np.matmul(PT, Ga), np.matmul(S2, P), np.matmul(S1, P), np.matmul(S0, P)
+        # Ma, Ca, Ka (adjacent in the flat pieces) and S2, S1, S0 projected
+        # as one stack each
+        MCK = np.matmul(np.matmul(PT[:, None], flat[:, a0:g0].reshape((k, 3) + n_ops)), P[:, None])
+        S210 = np.matmul(flat[:, s0:s1].reshape((k, 3) + pieces["shapes"][4]), P[:, None])
+        Ga = np.matmul(PT, flat[:, g0:g1].reshape((k,) + pieces["shapes"][3]))
+        Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
         # state_matrix, stacked
         n, nl, N = P.shape[2], Lam.shape[1], self.N
-        Mt, Ct, Kt = Ms + Ma, Gs + Ca, Ks + Ka
         E = self._gram_E(pieces["template"])
-        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(Mt, E))
+        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(MCK, E))
         A[:, :n, n:2 * n] = np.eye(n)
-        A[:, n:2 * n] = np.linalg.solve(Mt, np.concatenate([-Kt, -Ct, Ga], axis=2))
+        rhs = np.empty((k, n, 2 * n + nl))
+        np.negative(Ks + MCK[:, 2], out=rhs[:, :, :n])
+        np.negative(Gs + MCK[:, 1], out=rhs[:, :, n:2 * n])
+        rhs[:, :, 2 * n:] = Ga
+        A[:, n:2 * n] = np.linalg.solve(Ms + MCK[:, 0], rhs)
         if nl:
-            rest = np.concatenate([S0, S1, -Lam], axis=2) + np.matmul(S2, A[:, n:2 * n])
+            rest = np.concatenate([S210[:, 2], S210[:, 1], -Lam], axis=2) + np.matmul(S210[:, 0], A[:, n:2 * n])
             A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
+
+    def _structure_stack(self):
+        """``[M, G(1 rad/s), K0, dK]`` of the rotating blade as one array (the
+        projections of :meth:`_rotating_states`), built at first use (after
+        :meth:`_rotating_modes`, which sets ``dK``)."""
+        if self._structure is None:
+            self._structure = np.stack([self.at_rest.M, self.spun.G, self.at_rest.K, self._dK])
+        return self._structure
 
     def _flat_buffer(self, k, size):
         """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
