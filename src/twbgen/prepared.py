@@ -148,7 +148,7 @@ class AeroelasticModel:
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
         # built on first use: the rotating blade's standard-form modal problem,
         # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
-        self._dK = self._slices = self._standard = self._structure = None
+        self._dK = self._slices = self._standard = self._structure = self._adds = None
         self._E = self._gram_inv = self._flat = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
@@ -494,12 +494,44 @@ class AeroelasticModel:
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
         N = self.N
-        linear = (U @ pieces["T1"]).reshape(k, -1, N, N)
-        views = {name: flat[:, a:b].reshape((k,) + shape)
-                 for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
-        for b, (name, row, col) in enumerate(pieces["blocks"]):
-            views[name][:, row:row + N, col:col + N] += linear[:, b]
+        linear = U @ pieces["T1"]
+        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
+            flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :] += \
+                linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N).transpose(0, 1, 3, 2, 4)
         return flat
+
+    def _linear_adds(self, pieces):
+        """Where :meth:`_strip_sums` adds the U-linear blocks (``pieces["blocks"]``,
+        the N x N runs of ``T1``'s columns): per operator, a grid of block
+        rows and columns that its consecutive blocks fill row by row is one
+        add (``(start, stop)`` of the operator in the flat pieces, its shape
+        as ``(block rows, N, block columns, N)``, the grid's row and column
+        slices, ``T1``'s columns), other blocks one add each.  The same
+        element-wise additions as one add per block; built at first use."""
+        if self._adds is None:
+            N, adds, i = self.N, [], 0
+            spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
+            blocks = pieces["blocks"]
+            while i < len(blocks):
+                name = blocks[i][0]
+                j = i
+                while j < len(blocks) and blocks[j][0] == name:
+                    j += 1
+                cells = [(row // N, col // N) for _, row, col in blocks[i:j]]
+                rows = sorted({r for r, _ in cells})
+                cols = sorted({c for _, c in cells})
+                a, b, shape = spans[name]
+                grid = (shape[0] // N, N, shape[1] // N, N)
+                if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
+                        and cols == list(range(cols[0], cols[-1] + 1)):
+                    adds.append(((a, b), grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
+                                 slice(i * N * N, j * N * N)))
+                else:
+                    adds.extend(((a, b), grid, (slice(r, r + 1), slice(c, c + 1)),
+                                 slice((i + n) * N * N, (i + n + 1) * N * N)) for n, (r, c) in enumerate(cells))
+                i = j
+            self._adds = adds
+        return self._adds
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
