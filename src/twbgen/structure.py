@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from twbgen.basis import basis_values, gauss_points
+from twbgen.basis import _leggauss, basis_values, gauss_points
 from twbgen.errors import CaseError
 from twbgen_generated.structure_assembly import INERTIA_INDEX as _I
 from twbgen_generated.structure_assembly import INERTIA_NAMES
@@ -342,9 +342,12 @@ def quadrature(case, N, points=None):
             edges = np.union1d(edges, s.regions.bounds)
         edges = edges * L
     per = max(3, int(np.ceil(P / (edges.size - 1))))
-    parts = [gauss_points(b - a, per) for a, b in zip(edges[:-1], edges[1:])]
-    z = np.concatenate([zz + a for (zz, _), a in zip(parts, edges[:-1])])
-    w = np.concatenate([ww for _, ww in parts])
+    # gauss_points(b - a, per) + a on every interval at once (the same
+    # operations, element by element)
+    x, wx = _leggauss(per)
+    half = 0.5 * (edges[1:] - edges[:-1])[:, None]
+    z = (half * (x + 1.0) + edges[:-1, None]).ravel()
+    w = (half * wx).ravel()
     return z, w
 
 
