@@ -117,11 +117,11 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     right = B[tables.products[:, 2], tables.products[:, 3]]
     index = _scatter_index(tables, N, int(lag0), tuple(int(shape[1]) for shape in shapes))
     offsets = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    # the blocks listed first, then filled in one array ``[block, i, j, p]``
-    # (the points innermost: long loops): every block's first product written
-    # into it, its further products added level by level (each level one
-    # broadcast product over the blocks that have one, so the sums are in the
-    # order of the products, as one add per product would give)
+    # the blocks listed first, then filled in one array ``[p, block, i, j]``:
+    # every block's first product written into it, its further products added
+    # level by level (each level one broadcast product over the blocks that
+    # have one, so the sums are in the order of the products, as one add per
+    # product would give); the factors gathered point-major first
     columns, filled = [], []
     for k in range(len(shapes)):
         if index[k] is None:
@@ -134,12 +134,12 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
                 filled.append(products)
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
-    values = np.empty((len(filled), N, N, P))
-    first = [products[0] for products in filled]
-    np.multiply(left[first][:, :, None, :], right[first][:, None, :, :], out=values)
+
+    def factors(qs):
+        return left[qs].transpose(2, 0, 1).copy()[..., None], right[qs].transpose(2, 0, 1).copy()[..., None, :]
+    values = np.empty((P, len(filled), N, N))
+    np.multiply(*factors([products[0] for products in filled]), out=values)
     for level in range(1, max(len(products) for products in filled)):
         blocks = [n for n, products in enumerate(filled) if len(products) > level]
-        more = [filled[n][level] for n in blocks]
-        values[blocks] += left[more][:, :, None, :] * right[more][:, None, :, :]
-    # ``values[p, n]`` as a view (column-major; a matrix product takes it as it is)
-    return np.concatenate(columns), values.reshape(len(filled) * N * N, P).T
+        values[:, blocks] += np.multiply(*factors([filled[n][level] for n in blocks]))
+    return np.concatenate(columns), values.reshape(P, len(filled) * N * N)
