@@ -248,12 +248,12 @@ class AeroelasticModel:
         # run of ``used`` is one block of one operator, row-major)
         N = self.N
         starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
-        square = [slice(a, b) for a, b in zip(starts[:-1], starts[1:]) if np.any(T2[a:b]) or np.any(T2r[a:b])]
-        blocks = []
-        for first in used[::N * N]:
-            k = int(np.searchsorted(starts, first, side="right")) - 1
-            row, col = divmod(int(first - starts[k]), shapes[k][1])
-            blocks.append((self._OPERATORS[k], row, col))
+        filled = np.logical_or.reduceat((T2 != 0.0) | (T2r != 0.0), starts[:-1]).tolist()
+        square = [slice(a, b) for a, b, f in zip(starts[:-1], starts[1:], filled) if f]
+        firsts = used[::N * N]
+        ops = np.searchsorted(starts, firsts, side="right") - 1
+        rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
+        blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
         return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
                 "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
 
