@@ -59,13 +59,22 @@ def _scatter_index(tables, N, lag0, ncols):
     return tables.scatter_cache[key]
 
 
-def _product_blocks(tables, c, B, w, active):
+def _product_blocks(tables, c, B, w, active, needed=None):
     """``blocks[k, i, j] = sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]``
-    of every product ``k``."""
-    wc = c[tables.products[:, 0]] * w
-    wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    left = B[tables.products[:, 1], 0] * wc[:, None, :]
-    return np.matmul(left, B[tables.products[:, 2], tables.products[:, 3]].transpose(0, 2, 1))
+    of every product ``k`` (``needed``: the indices of the products wanted,
+    the others' blocks left zero)."""
+    products, every_point = tables.products, tables.every_point
+    if needed is not None:
+        products, every_point = products[needed], every_point[needed]
+    wc = c[products[:, 0]] * w
+    wc[~every_point] *= np.asarray(active, dtype=bool)
+    left = B[products[:, 1], 0] * wc[:, None, :]
+    blocks = np.matmul(left, B[products[:, 2], products[:, 3]].transpose(0, 2, 1))
+    if needed is None:
+        return blocks
+    full = np.zeros((len(tables.products),) + blocks.shape[1:])
+    full[needed] = blocks
+    return full
 
 
 def _scatter(tables, blocks, lag0, outs):
@@ -96,8 +105,10 @@ def assemble_terms(tables, c, B, w, active, lag0, outs):
 def assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group):
     """:func:`assemble_terms` with the products sorted into groups: product
     ``k``'s sum goes into ``outs_by_group[group[k]]`` (``None``: dropped),
-    the quadrature done once for all groups."""
-    blocks = _product_blocks(tables, c, B, w, active)
+    the quadrature done once for all groups (and only for the products of
+    the groups kept)."""
+    needed = np.array([outs is not None for outs in outs_by_group])[group]
+    blocks = _product_blocks(tables, c, B, w, active, None if needed.all() else np.flatnonzero(needed))
     for g, outs in enumerate(outs_by_group):
         if outs is not None:
             _scatter(tables, np.where((group == g)[:, None, None], blocks, 0.0), lag0, outs)
