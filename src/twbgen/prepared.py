@@ -453,7 +453,11 @@ class AeroelasticModel:
         rhs[:, :, 2 * n:] = Ga
         A[:, n:2 * n] = np.linalg.solve(Ms + MCK[:, 0], rhs)
         if nl:
-            rest = np.concatenate([S210[:, 2], S210[:, 1], -Lam], axis=2) + np.matmul(S210[:, 0], A[:, n:2 * n])
+            # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
+            rest = np.matmul(S210[:, 0], A[:, n:2 * n])
+            rest[:, :, :n] += S210[:, 2]
+            rest[:, :, n:2 * n] += S210[:, 1]
+            rest[:, :, 2 * n:] -= Lam
             A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
