@@ -15,7 +15,10 @@ Table-driven: per variant,
   the points);
 * ``assemble_<variant>(B, w, a, inertia, cf, Omega)``: ``M, G, K`` by
   :func:`assemble_terms`, entry ``sum_p w_p c[row, p] B[f, d, i, p] B[g, e, j, p]``
-  added at ``(f N + i, g N + j)``.
+  added at ``(f N + i, g N + j)``;
+* ``assemble_<variant>_at(B, w, a, inertia, cfs, Omegas)``: the same at
+  several rotation speeds (:func:`assemble_terms_sets`: the blocks that do
+  not depend on Omega computed once).
 
 Arguments: ``B[f, d, k, p]`` trial functions of unknown f (d-th derivative,
 k-th function, p-th point), quadrature weights ``w[p]``, section stiffness
@@ -107,6 +110,30 @@ def assemble_terms(terms, c, B, w, nfields):
         np.add.at(out, (terms[:, 0], terms[:, 1], terms[:, 3]), blocks)
     out = out.transpose(0, 1, 3, 2, 4).reshape(len(OPERATORS), nfields * N, nfields * N)
     return out[0].copy(), out[1].copy(), out[2].copy()
+
+
+def assemble_terms_sets(terms, cs, B, w, nfields):
+    """``[assemble_terms(terms, c, B, w, nfields) for c in cs]`` with a row's
+    block computed once where its coefficients are the same in every set
+    (e.g. the mass and elastic rows of one structure at several rotation
+    speeds): the same products and sums as one call per set, bit for bit."""
+    N = B.shape[2]
+    test, trial = B[terms[:, 1], terms[:, 2]], B[terms[:, 3], terms[:, 4]]
+    index = (terms[:, 0], terms[:, 1], terms[:, 3])
+    first, operators = None, []
+    for c in cs:
+        out = np.zeros((len(OPERATORS), nfields, nfields, N, N))
+        if len(terms):
+            if first is None:
+                first = blocks = np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
+            else:
+                rows = np.flatnonzero(np.any(c != cs[0], axis=1))
+                blocks = first.copy()
+                blocks[rows] = np.matmul(test[rows] * (c[rows] * w)[:, None, :], trial[rows].transpose(0, 2, 1))
+            np.add.at(out, index, blocks)
+        out = out.transpose(0, 1, 3, 2, 4).reshape(len(OPERATORS), nfields * N, nfields * N)
+        operators.append((out[0].copy(), out[1].copy(), out[2].copy()))
+    return operators
 
 
 def coefficients_all_shear(a, inertia, cf, Omega):
@@ -325,6 +352,13 @@ def assemble_all_shear(B, w, a, inertia, cf, Omega):
     return assemble_terms(TERMS["all_shear"], c, B, w, 6)
 
 
+def assemble_all_shear_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_all_shear` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [coefficients_all_shear(a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["all_shear"], cs, B, w, 6)
+
+
 def coefficients_all_rigid(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["all_rigid"]`` at the points: ``c[row, p]``."""
     one = np.ones(a.shape[0])
@@ -476,6 +510,13 @@ def assemble_all_rigid(B, w, a, inertia, cf, Omega):
     return assemble_terms(TERMS["all_rigid"], c, B, w, 4)
 
 
+def assemble_all_rigid_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_all_rigid` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [coefficients_all_rigid(a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["all_rigid"], cs, B, w, 4)
+
+
 def coefficients_ft_shear(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["ft_shear"]`` at the points: ``c[row, p]``."""
     one = np.ones(a.shape[0])
@@ -555,6 +596,13 @@ def assemble_ft_shear(B, w, a, inertia, cf, Omega):
     return assemble_terms(TERMS["ft_shear"], c, B, w, 3)
 
 
+def assemble_ft_shear_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_ft_shear` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [coefficients_ft_shear(a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["ft_shear"], cs, B, w, 3)
+
+
 def coefficients_ft_rigid(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["ft_rigid"]`` at the points: ``c[row, p]``."""
     one = np.ones(a.shape[0])
@@ -612,3 +660,10 @@ def assemble_ft_rigid(B, w, a, inertia, cf, Omega):
     """Unknowns v0, phi; rigid flap shear (theta_x = -v0'); rigid edge shear (theta_y = -u0')."""
     c = coefficients_ft_rigid(a, inertia, cf, Omega)
     return assemble_terms(TERMS["ft_rigid"], c, B, w, 2)
+
+
+def assemble_ft_rigid_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_ft_rigid` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [coefficients_ft_rigid(a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["ft_rigid"], cs, B, w, 2)

@@ -43,7 +43,7 @@ from twbgen.aero import operators as aero_ops
 from twbgen.aeroelastic import ROUTES, AeroelasticSystem, is_rotating, offsets_at, structural_modes
 from twbgen.case import VARY_KEYS
 from twbgen.errors import CaseError, NumericalError
-from twbgen.structure import assemble_structure, conditioning_hint, structural_inputs, structural_model
+from twbgen.structure import assemble_structures, conditioning_hint, structural_inputs, structural_model
 
 def _lhs_rhs(ops, Ms, Cs, Ks):
     """Both sides of ``lhs x' = rhs x``
@@ -91,7 +91,8 @@ def _rest_and_spun(case):
     if case.structure.kind == "typical_section":
         return structural_model(case, omega=0.0), structural_model(case, omega=1.0)
     inputs = structural_inputs(case, rotating=True)
-    return assemble_structure(inputs, 0.0), assemble_structure(inputs, 1.0)
+    # one assembly at both speeds: the mass and elastic blocks are the same
+    return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
 class AeroelasticModel:

@@ -417,17 +417,37 @@ def structural_inputs(case, trial_functions=None, basis=None, quadrature_points=
     return StructuralInputs(variant, fields, N, kind, L, z, w, B, a, inertia, tension, mass)
 
 
+def _centrifugal_stress(inputs: StructuralInputs, omega: float):
+    """:func:`centrifugal_stress` at ``omega`` with T / Omega^2 and m(z) computed once."""
+    if omega != 0.0 and inputs.tension is None:
+        raise ValueError("assemble_structure: inputs prepared for Omega = 0 only")
+    return np.zeros_like(inputs.z) if omega == 0.0 else omega**2 * inputs.tension / inputs.mass
+
+
+def _structural_model(inputs: StructuralInputs, omega: float, cf, M, G, K) -> "StructuralModel":
+    return StructuralModel(inputs.variant, inputs.fields, inputs.trial_functions, inputs.basis, inputs.length,
+                           omega, M, G, K, inputs.z, inputs.w, inputs.B, inputs.a, inputs.inertia, cf)
+
+
 def assemble_structure(inputs: StructuralInputs, omega: float) -> "StructuralModel":
     """M, G, K at rotor speed ``omega`` from the prepared inputs."""
     from twbgen_generated import structure_assembly as gen
     omega = float(omega)
-    if omega != 0.0 and inputs.tension is None:
-        raise ValueError("assemble_structure: inputs prepared for Omega = 0 only")
-    # centrifugal_stress, with T / Omega^2 and m(z) computed once
-    cf = np.zeros_like(inputs.z) if omega == 0.0 else omega**2 * inputs.tension / inputs.mass
+    cf = _centrifugal_stress(inputs, omega)
     M, G, K = getattr(gen, "assemble_" + inputs.variant)(inputs.B, inputs.w, inputs.a, inputs.inertia, cf, omega)
-    return StructuralModel(inputs.variant, inputs.fields, inputs.trial_functions, inputs.basis, inputs.length,
-                           omega, M, G, K, inputs.z, inputs.w, inputs.B, inputs.a, inputs.inertia, cf)
+    return _structural_model(inputs, omega, cf, M, G, K)
+
+
+def assemble_structures(inputs: StructuralInputs, omegas) -> list:
+    """:func:`assemble_structure` at each rotor speed of ``omegas`` (bit for
+    bit), the quadrature blocks that do not depend on Omega (mass, elastic
+    stiffness) computed once for all (``assemble_<variant>_at``)."""
+    from twbgen_generated import structure_assembly as gen
+    omegas = [float(omega) for omega in omegas]
+    cfs = [_centrifugal_stress(inputs, omega) for omega in omegas]
+    operators = getattr(gen, "assemble_" + inputs.variant + "_at")(inputs.B, inputs.w, inputs.a, inputs.inertia,
+                                                                    cfs, omegas)
+    return [_structural_model(inputs, omega, cf, *MGK) for omega, cf, MGK in zip(omegas, cfs, operators)]
 
 
 def structural_model(case, omega=None, trial_functions=None, basis=None, quadrature_points=None):
