@@ -126,6 +126,7 @@ class AeroelasticModel:
         self.iv, self.ip = self.fields.index("v0"), self.fields.index("phi")
         self._aero_rows = np.concatenate([self.iv * self.N + np.arange(self.N),
                                           self.ip * self.N + np.arange(self.N)])
+        self._all_rows_aero = np.array_equal(self._aero_rows, np.arange(self.size))    # v0, phi only
         # strip data that do not depend on the operating point
         aero = case.aero
         eta = self.z / self.length
@@ -391,7 +392,7 @@ class AeroelasticModel:
             raise NumericalError(f"structural eigen-solver failed: {exc}") from exc
         Y = Y[:, :, :m]
         overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
-        pick = np.take_along_axis(overlap, np.abs(overlap).argmax(axis=1)[:, None, :], axis=1)[:, 0]
+        pick = overlap[np.arange(len(om2))[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
         Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
         return np.matmul(LinvT, Y)
 
@@ -435,7 +436,7 @@ class AeroelasticModel:
         flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
         (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
         n_ops = pieces["shapes"][0]
-        P = shapes[:, self._aero_rows]
+        P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
         PT = P.transpose(0, 2, 1)
         # Ma, Ca, Ka (adjacent in the flat pieces) and S2, S1, S0 projected
         # as one stack each
