@@ -146,11 +146,14 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
 
-    def factors(qs):
-        return left[qs].transpose(2, 0, 1).copy()[..., None], right[qs].transpose(2, 0, 1).copy()[..., None, :]
+    def outer(qs, out=None):
+        """The products' outer products ``[p, block, i, j]`` (einsum: one
+        product per entry, no sum)."""
+        return np.einsum("pni,pnj->pnij", left[qs].transpose(2, 0, 1).copy(), right[qs].transpose(2, 0, 1).copy(),
+                         out=out)
     values = np.empty((P, len(filled), N, N))
-    np.multiply(*factors([products[0] for products in filled]), out=values)
+    outer([products[0] for products in filled], out=values)
     for level in range(1, max(len(products) for products in filled)):
         blocks = [n for n, products in enumerate(filled) if len(products) > level]
-        values[:, blocks] += np.multiply(*factors([filled[n][level] for n in blocks]))
+        values[:, blocks] += outer([filled[n][level] for n in blocks])
     return np.concatenate(columns), values.reshape(P, len(filled) * N * N)
