@@ -59,13 +59,22 @@ def _scatter_index(tables, N, lag0, ncols):
     return tables.scatter_cache[key]
 
 
-def _product_blocks(tables, c, B, w, active):
+def _product_blocks(tables, c, B, w, active, needed=None):
     """``blocks[k, i, j] = sum_p w_p c[k, p] B[test, 0, i, p] B[trial, d, j, p]``
-    of every product ``k``."""
-    wc = c[tables.products[:, 0]] * w
-    wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    left = B[tables.products[:, 1], 0] * wc[:, None, :]
-    return np.matmul(left, B[tables.products[:, 2], tables.products[:, 3]].transpose(0, 2, 1))
+    of every product ``k`` (``needed``: the indices of the products wanted,
+    the others' blocks left zero)."""
+    products, every_point = tables.products, tables.every_point
+    if needed is not None:
+        products, every_point = products[needed], every_point[needed]
+    wc = c[products[:, 0]] * w
+    wc[~every_point] *= np.asarray(active, dtype=bool)
+    left = B[products[:, 1], 0] * wc[:, None, :]
+    blocks = np.matmul(left, B[products[:, 2], products[:, 3]].transpose(0, 2, 1))
+    if needed is None:
+        return blocks
+    full = np.zeros((len(tables.products),) + blocks.shape[1:])
+    full[needed] = blocks
+    return full
 
 
 def _scatter(tables, blocks, lag0, outs):
@@ -96,8 +105,10 @@ def assemble_terms(tables, c, B, w, active, lag0, outs):
 def assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group):
     """:func:`assemble_terms` with the products sorted into groups: product
     ``k``'s sum goes into ``outs_by_group[group[k]]`` (``None``: dropped),
-    the quadrature done once for all groups."""
-    blocks = _product_blocks(tables, c, B, w, active)
+    the quadrature done once for all groups (and only for the products of
+    the groups kept)."""
+    needed = np.array([outs is not None for outs in outs_by_group])[group]
+    blocks = _product_blocks(tables, c, B, w, active, None if needed.all() else np.flatnonzero(needed))
     for g, outs in enumerate(outs_by_group):
         if outs is None:
             continue
@@ -154,13 +165,16 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     N, P = B.shape[2], w.shape[0]
     wc = c[tables.products[:, 0]] * w
     wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    live = np.any(wc != 0.0, axis=1)
+    live = np.any(wc != 0.0, axis=1).tolist()
     left = B[tables.products[:, 1], 0] * wc[:, None, :]
     right = B[tables.products[:, 2], tables.products[:, 3]]
     index = _scatter_index(tables, N, int(lag0), tuple(int(shape[1]) for shape in shapes))
     offsets = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    # the blocks listed first, then summed in place in one output array (no
-    # per-block arrays: they would be fresh pages of memory at every call)
+    # the blocks listed first, then filled in one array ``[p, block, i, j]``:
+    # every block's first product written into it, its further products added
+    # level by level (each level one broadcast product over the blocks that
+    # have one, so the sums are in the order of the products, as one add per
+    # product would give); the factors gathered point-major first
     columns, filled = [], []
     for k in range(len(shapes)):
         if index[k] is None:
@@ -173,11 +187,15 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
                 filled.append(products)
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
-    values = np.zeros((P, len(filled), N, N))
-    outer = np.empty((P, N, N))
-    for n, products in enumerate(filled):
-        block = values[:, n]
-        for q in products:
-            np.multiply(left[q].T[:, :, None], right[q].T[:, None, :], out=outer)
-            block += outer
+
+    def outer(qs, out=None):
+        """The products' outer products ``[p, block, i, j]`` (einsum: one
+        product per entry, no sum)."""
+        return np.einsum("pni,pnj->pnij", left[qs].transpose(2, 0, 1).copy(), right[qs].transpose(2, 0, 1).copy(),
+                         out=out)
+    values = np.empty((P, len(filled), N, N))
+    outer([products[0] for products in filled], out=values)
+    for level in range(1, max(len(products) for products in filled)):
+        blocks = [n for n, products in enumerate(filled) if len(products) > level]
+        values[:, blocks] += outer([filled[n][level] for n in blocks])
     return np.concatenate(columns), values.reshape(P, len(filled) * N * N)

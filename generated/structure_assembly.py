@@ -15,7 +15,10 @@ Table-driven: per variant,
   the points);
 * ``assemble_<variant>(B, w, a, inertia, cf, Omega)``: ``M, G, K`` by
   :func:`assemble_terms`, entry ``sum_p w_p c[row, p] B[f, d, i, p] B[g, e, j, p]``
-  added at ``(f N + i, g N + j)``.
+  added at ``(f N + i, g N + j)``;
+* ``assemble_<variant>_at(B, w, a, inertia, cfs, Omegas)``: the same at
+  several rotation speeds (:func:`assemble_terms_sets`: the blocks that do
+  not depend on Omega computed once).
 
 Arguments: ``B[f, d, k, p]`` trial functions of unknown f (d-th derivative,
 k-th function, p-th point), quadrature weights ``w[p]``, section stiffness
@@ -149,6 +152,32 @@ def _coefficients(coefficients, a, inertia, cf, Omega):
     if a.shape[0] > 1 and np.all(a == a[:1]) and np.all(inertia == inertia[:1]) and np.all(cf == cf[:1]):
         return np.repeat(coefficients(a[0], inertia[0], cf[0], Omega)[:, None], a.shape[0], axis=1)
     return coefficients(a, inertia, cf, Omega)
+
+
+def assemble_terms_sets(terms, cs, B, w, nfields):
+    """``[assemble_terms(terms, c, B, w, nfields) for c in cs]`` with a row's
+    block computed once where its coefficients are the same in every set
+    (e.g. the mass and elastic rows of one structure at several rotation
+    speeds): the same products and sums as one call per set, bit for bit."""
+    N = B.shape[2]
+    n = nfields * N
+    test, trial = B[terms[:, 1], terms[:, 2]], B[terms[:, 3], terms[:, 4]]
+    layout = _block_layout(terms, nfields, N) if len(terms) else ()
+    first, operators = None, []
+    for c in cs:
+        out = np.zeros((len(OPERATORS), n, n))
+        if len(terms):
+            if first is None:
+                first = blocks = np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
+            else:
+                rows = np.flatnonzero(np.any(c != cs[0], axis=1))
+                blocks = first.copy()
+                blocks[rows] = np.matmul(test[rows] * (c[rows] * w)[:, None, :], trial[rows].transpose(0, 2, 1))
+            flat = out.reshape(-1)
+            for rows, index in layout:
+                flat[index] += blocks[rows]
+        operators.append((out[0], out[1], out[2]))
+    return operators
 
 
 def coefficients_all_shear(a, inertia, cf, Omega):
@@ -412,6 +441,13 @@ def assemble_all_shear(B, w, a, inertia, cf, Omega):
                           B, w, 6)
 
 
+def assemble_all_shear_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_all_shear` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [_coefficients(coefficients_all_shear, a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["all_shear"], cs, B, w, 6)
+
+
 def coefficients_all_rigid(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["all_rigid"]`` at the points: ``c[row, p]``
     (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
@@ -595,6 +631,13 @@ def assemble_all_rigid(B, w, a, inertia, cf, Omega):
                           B, w, 4)
 
 
+def assemble_all_rigid_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_all_rigid` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [_coefficients(coefficients_all_rigid, a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["all_rigid"], cs, B, w, 4)
+
+
 def coefficients_ft_shear(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["ft_shear"]`` at the points: ``c[row, p]``
     (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
@@ -696,6 +739,13 @@ def assemble_ft_shear(B, w, a, inertia, cf, Omega):
                           B, w, 3)
 
 
+def assemble_ft_shear_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_ft_shear` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [_coefficients(coefficients_ft_shear, a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["ft_shear"], cs, B, w, 3)
+
+
 def coefficients_ft_rigid(a, inertia, cf, Omega):
     """Coefficients of ``TERMS["ft_rigid"]`` at the points: ``c[row, p]``
     (``c[row]`` of one section: ``a[8, 8]``, ``inertia[:]``, scalar ``cf``)."""
@@ -771,3 +821,10 @@ def assemble_ft_rigid(B, w, a, inertia, cf, Omega):
     """Unknowns v0, phi; rigid flap shear (theta_x = -v0'); rigid edge shear (theta_y = -u0')."""
     return assemble_terms(TERMS["ft_rigid"], _coefficients(coefficients_ft_rigid, a, inertia, cf, Omega),
                           B, w, 2)
+
+
+def assemble_ft_rigid_at(B, w, a, inertia, cfs, Omegas):
+    """:func:`assemble_ft_rigid` at each rotation speed ``Omegas[s]`` (centrifugal
+    stress ``cfs[s]``), the blocks that do not depend on it computed once."""
+    cs = [_coefficients(coefficients_ft_rigid, a, inertia, cf, Omega) for cf, Omega in zip(cfs, Omegas)]
+    return assemble_terms_sets(TERMS["ft_rigid"], cs, B, w, 2)

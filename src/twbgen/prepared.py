@@ -43,7 +43,7 @@ from twbgen.aero import operators as aero_ops
 from twbgen.aeroelastic import ROUTES, AeroelasticSystem, is_rotating, offsets_at, structural_modes
 from twbgen.case import VARY_KEYS
 from twbgen.errors import CaseError, NumericalError
-from twbgen.structure import assemble_structure, conditioning_hint, structural_inputs, structural_model
+from twbgen.structure import assemble_structures, conditioning_hint, structural_inputs, structural_model
 
 def _lhs_rhs(ops, Ms, Cs, Ks):
     """Both sides of ``lhs x' = rhs x``
@@ -91,7 +91,8 @@ def _rest_and_spun(case):
     if case.structure.kind == "typical_section":
         return structural_model(case, omega=0.0), structural_model(case, omega=1.0)
     inputs = structural_inputs(case, rotating=True)
-    return assemble_structure(inputs, 0.0), assemble_structure(inputs, 1.0)
+    # one assembly at both speeds: the mass and elastic blocks are the same
+    return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
 class AeroelasticModel:
@@ -125,6 +126,7 @@ class AeroelasticModel:
         self.iv, self.ip = self.fields.index("v0"), self.fields.index("phi")
         self._aero_rows = np.concatenate([self.iv * self.N + np.arange(self.N),
                                           self.ip * self.N + np.arange(self.N)])
+        self._all_rows_aero = np.array_equal(self._aero_rows, np.arange(self.size))    # v0, phi only
         # strip data that do not depend on the operating point
         aero = case.aero
         eta = self.z / self.length
@@ -148,7 +150,7 @@ class AeroelasticModel:
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
         # built on first use: the rotating blade's standard-form modal problem,
         # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
-        self._dK = self._slices = self._standard = None
+        self._dK = self._slices = self._standard = self._structure = self._adds = None
         self._E = self._gram_inv = self._flat = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
@@ -227,17 +229,19 @@ class AeroelasticModel:
         P = self.z.size
         r = self.case.operating.hub_radius + self.z
         cl = self._wagner_lift_slopes()
-        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl)
-        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl)
+        from twbgen_generated import aero_wagner
+        # the coefficients at U = 1, once for the three sums (the weights
+        # enter only the sums)
+        c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
+                                               math.sin(self.sweep), math.cos(self.sweep))
+        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl, coefficients=c)
+        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl, coefficients=c)
 
         def flat(ops):
             return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
-        from twbgen_generated import aero_wagner
         B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
         shapes = [getattr(part0, k).shape for k in self._OPERATORS]
-        c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
-                                               math.sin(self.sweep), math.cos(self.sweep))
-        c[aero_wagner.SPEED_POWER != 1] = 0.0
+        c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
         used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
         T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
         # Where the pieces go, so that the per-point sums are dense slices
@@ -246,12 +250,12 @@ class AeroelasticModel:
         # run of ``used`` is one block of one operator, row-major)
         N = self.N
         starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
-        square = [slice(a, b) for a, b in zip(starts[:-1], starts[1:]) if np.any(T2[a:b]) or np.any(T2r[a:b])]
-        blocks = []
-        for first in used[::N * N]:
-            k = int(np.searchsorted(starts, first, side="right")) - 1
-            row, col = divmod(int(first - starts[k]), shapes[k][1])
-            blocks.append((self._OPERATORS[k], row, col))
+        filled = np.logical_or.reduceat((T2 != 0.0) | (T2r != 0.0), starts[:-1]).tolist()
+        square = [slice(a, b) for a, b, f in zip(starts[:-1], starts[1:], filled) if f]
+        firsts = used[::N * N]
+        ops = np.searchsorted(starts, firsts, side="right") - 1
+        rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
+        blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
         return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
                 "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
 
@@ -305,14 +309,16 @@ class AeroelasticModel:
         return lift_slope_mod.strip_lift_slopes(self.case.aero.lift_slope, zeros, zeros.astype(bool),
                                                 self.aspect_ratio, self.sweep)
 
-    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None):
+    def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None, coefficients=None):
         """The Wagner operators split by power of the flow speed
         (:func:`twbgen.aero.operators.wagner_by_speed_power`) on the prepared
-        strips (``cl``: their lift slopes, :meth:`_wagner_lift_slopes`)."""
+        strips (``cl``: their lift slopes, :meth:`_wagner_lift_slopes`;
+        ``coefficients``: the kernel's coefficients at U = 1, if computed)."""
         cl = self._wagner_lift_slopes() if cl is None else cl
         return aero_ops.wagner_by_speed_power(self.basis_kind, self.N, self.length, self.z, self.w, self.b_q,
                                               self.a_q, cl, sweep=self.sweep, density=self.case.aero.density,
-                                              B=self.B_aero, weights=weights, powers=powers)
+                                              B=self.B_aero, weights=weights, powers=powers,
+                                              coefficients=coefficients)
 
     def _speed_affine(self, U_ref):
         """Pieces ``A0, A1, A2`` of ``A(U) = A0 + s A1 + s^2 A2``, ``s = U / U_ref``,
@@ -420,7 +426,7 @@ class AeroelasticModel:
             raise NumericalError(f"structural eigen-solver failed: {exc}") from exc
         Y = Y[:, :, :m]
         overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
-        pick = np.take_along_axis(overlap, np.abs(overlap).argmax(axis=1)[:, None, :], axis=1)[:, 0]
+        pick = overlap[np.arange(len(om2))[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
         Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
         return np.matmul(LinvT, Y)
 
@@ -434,46 +440,72 @@ class AeroelasticModel:
         per-point LAPACK/BLAS calls as for one point; the strip speeds of
         all points in one matrix product, whose rows may differ from a
         single point's by round-off: BLAS forwards a one-row product to its
-        matrix-vector kernel)."""
+        matrix-vector kernel).  The operators that are adjacent in the flat
+        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) and the structural matrices
+        (``M, G(1), K0, dK``) are projected as one stack each: the same
+        products, matrix by matrix, as one call each.
+
+        (``Phi^T M Phi = I`` and ``Phi^T K Phi = diag(omega^2)`` hold to
+        round-off but are projected all the same: the batched tracking's
+        tie between the two real roots of the Table 4-8 blade's 2F pair,
+        ``tests/test_flutter_batched.py``, flips on a change of 1e-13.)"""
         pieces = self.strips
         k = len(points)
         omegas = [p["omega"] for p in points]
         inflows = [p["inflow"] for p in points]
+        om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
         if self.fixed is not None:
             shapes = np.broadcast_to(self.shapes, (k,) + self.shapes.shape)
             Ms, Gs, Ks = (np.broadcast_to(X, (k,) + X.shape) for X in self.projected)
         else:
             shapes = self._rotating_modes(omegas)
-            om = np.asarray(omegas, dtype=float)[:, None, None]
-            PT = shapes.transpose(0, 2, 1)
-            Ms = np.matmul(np.matmul(PT, self.at_rest.M), shapes)
-            Gs = om * np.matmul(np.matmul(PT, self.spun.G), shapes)
-            Ks = np.matmul(np.matmul(PT, self.at_rest.K), shapes) \
-                + om * om * np.matmul(np.matmul(PT, self._dK), shapes)
-        om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
+            om = om_[:, :, None]
+            projected = np.matmul(np.matmul(shapes.transpose(0, 2, 1)[:, None], self._structure_stack()),
+                                  shapes[:, None])
+            Ms, Gs = projected[:, 0], om * projected[:, 1]
+            Ks = projected[:, 2] + om * om * projected[:, 3]
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
         flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
-        Ma, Ca, Ka, Ga, S2, S1, S0, Lam = (flat[:, a:b].reshape((k,) + shape)
-                                           for a, b, shape in self._strip_slices(pieces))
-        P = shapes[:, self._aero_rows]
+        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
+        n_ops = pieces["shapes"][0]
+        P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
         PT = P.transpose(0, 2, 1)
-        Ma, Ca, Ka = (np.matmul(np.matmul(PT, X), P) for X in (Ma, Ca, Ka))
-        Ga, S2, S1, S0 = np.matmul(PT, Ga), np.matmul(S2, P), np.matmul(S1, P), np.matmul(S0, P)
+        # Ma, Ca, Ka (adjacent in the flat pieces) and S2, S1, S0 projected
+        # as one stack each
+        MCK = np.matmul(np.matmul(PT[:, None], flat[:, a0:g0].reshape((k, 3) + n_ops)), P[:, None])
+        S210 = np.matmul(flat[:, s0:s1].reshape((k, 3) + pieces["shapes"][4]), P[:, None])
+        Ga = np.matmul(PT, flat[:, g0:g1].reshape((k,) + pieces["shapes"][3]))
+        Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
         # state_matrix, stacked
         n, nl, N = P.shape[2], Lam.shape[1], self.N
-        Mt, Ct, Kt = Ms + Ma, Gs + Ca, Ks + Ka
         E = self._gram_E(pieces["template"])
-        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(Mt, E))
+        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(MCK, E))
         A[:, :n, n:2 * n] = np.eye(n)
-        A[:, n:2 * n] = np.linalg.solve(Mt, np.concatenate([-Kt, -Ct, Ga], axis=2))
+        rhs = np.empty((k, n, 2 * n + nl))
+        np.negative(Ks + MCK[:, 2], out=rhs[:, :, :n])
+        np.negative(Gs + MCK[:, 1], out=rhs[:, :, n:2 * n])
+        rhs[:, :, 2 * n:] = Ga
+        A[:, n:2 * n] = np.linalg.solve(Ms + MCK[:, 0], rhs)
         if nl:
-            rest = np.concatenate([S0, S1, -Lam], axis=2) + np.matmul(S2, A[:, n:2 * n])
+            # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
+            rest = np.matmul(S210[:, 0], A[:, n:2 * n])
+            rest[:, :, :n] += S210[:, 2]
+            rest[:, :, n:2 * n] += S210[:, 1]
+            rest[:, :, 2 * n:] -= Lam
             A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
+
+    def _structure_stack(self):
+        """``[M, G(1 rad/s), K0, dK]`` of the rotating blade as one array (the
+        projections of :meth:`_rotating_states`), built at first use (after
+        :meth:`_rotating_modes`, which sets ``dK``)."""
+        if self._structure is None:
+            self._structure = np.stack([self.at_rest.M, self.spun.G, self.at_rest.K, self._dK])
+        return self._structure
 
     def _flat_buffer(self, k, size):
         """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
@@ -502,12 +534,44 @@ class AeroelasticModel:
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
         N = self.N
-        linear = (U @ pieces["T1"]).reshape(k, -1, N, N)
-        views = {name: flat[:, a:b].reshape((k,) + shape)
-                 for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
-        for b, (name, row, col) in enumerate(pieces["blocks"]):
-            views[name][:, row:row + N, col:col + N] += linear[:, b]
+        linear = U @ pieces["T1"]
+        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
+            flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :] += \
+                linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N).transpose(0, 1, 3, 2, 4)
         return flat
+
+    def _linear_adds(self, pieces):
+        """Where :meth:`_strip_sums` adds the U-linear blocks (``pieces["blocks"]``,
+        the N x N runs of ``T1``'s columns): per operator, a grid of block
+        rows and columns that its consecutive blocks fill row by row is one
+        add (``(start, stop)`` of the operator in the flat pieces, its shape
+        as ``(block rows, N, block columns, N)``, the grid's row and column
+        slices, ``T1``'s columns), other blocks one add each.  The same
+        element-wise additions as one add per block; built at first use."""
+        if self._adds is None:
+            N, adds, i = self.N, [], 0
+            spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
+            blocks = pieces["blocks"]
+            while i < len(blocks):
+                name = blocks[i][0]
+                j = i
+                while j < len(blocks) and blocks[j][0] == name:
+                    j += 1
+                cells = [(row // N, col // N) for _, row, col in blocks[i:j]]
+                rows = sorted({r for r, _ in cells})
+                cols = sorted({c for _, c in cells})
+                a, b, shape = spans[name]
+                grid = (shape[0] // N, N, shape[1] // N, N)
+                if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
+                        and cols == list(range(cols[0], cols[-1] + 1)):
+                    adds.append(((a, b), grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
+                                 slice(i * N * N, j * N * N)))
+                else:
+                    adds.extend(((a, b), grid, (slice(r, r + 1), slice(c, c + 1)),
+                                 slice((i + n) * N * N, (i + n + 1) * N * N)) for n, (r, c) in enumerate(cells))
+                i = j
+            self._adds = adds
+        return self._adds
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""

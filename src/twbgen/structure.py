@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from twbgen.basis import basis_values, gauss_points
+from twbgen.basis import _leggauss, basis_values, gauss_points
 from twbgen.errors import CaseError
 from twbgen_generated.structure_assembly import INERTIA_INDEX as _I
 from twbgen_generated.structure_assembly import INERTIA_NAMES
@@ -342,9 +342,12 @@ def quadrature(case, N, points=None):
             edges = np.union1d(edges, s.regions.bounds)
         edges = edges * L
     per = max(3, int(np.ceil(P / (edges.size - 1))))
-    parts = [gauss_points(b - a, per) for a, b in zip(edges[:-1], edges[1:])]
-    z = np.concatenate([zz + a for (zz, _), a in zip(parts, edges[:-1])])
-    w = np.concatenate([ww for _, ww in parts])
+    # gauss_points(b - a, per) + a on every interval at once (the same
+    # operations, element by element)
+    x, wx = _leggauss(per)
+    half = 0.5 * (edges[1:] - edges[:-1])[:, None]
+    z = (half * (x + 1.0) + edges[:-1, None]).ravel()
+    w = (half * wx).ravel()
     return z, w
 
 
@@ -414,17 +417,37 @@ def structural_inputs(case, trial_functions=None, basis=None, quadrature_points=
     return StructuralInputs(variant, fields, N, kind, L, z, w, B, a, inertia, tension, mass)
 
 
+def _centrifugal_stress(inputs: StructuralInputs, omega: float):
+    """:func:`centrifugal_stress` at ``omega`` with T / Omega^2 and m(z) computed once."""
+    if omega != 0.0 and inputs.tension is None:
+        raise ValueError("assemble_structure: inputs prepared for Omega = 0 only")
+    return np.zeros_like(inputs.z) if omega == 0.0 else omega**2 * inputs.tension / inputs.mass
+
+
+def _structural_model(inputs: StructuralInputs, omega: float, cf, M, G, K) -> "StructuralModel":
+    return StructuralModel(inputs.variant, inputs.fields, inputs.trial_functions, inputs.basis, inputs.length,
+                           omega, M, G, K, inputs.z, inputs.w, inputs.B, inputs.a, inputs.inertia, cf)
+
+
 def assemble_structure(inputs: StructuralInputs, omega: float) -> "StructuralModel":
     """M, G, K at rotor speed ``omega`` from the prepared inputs."""
     from twbgen_generated import structure_assembly as gen
     omega = float(omega)
-    if omega != 0.0 and inputs.tension is None:
-        raise ValueError("assemble_structure: inputs prepared for Omega = 0 only")
-    # centrifugal_stress, with T / Omega^2 and m(z) computed once
-    cf = np.zeros_like(inputs.z) if omega == 0.0 else omega**2 * inputs.tension / inputs.mass
+    cf = _centrifugal_stress(inputs, omega)
     M, G, K = getattr(gen, "assemble_" + inputs.variant)(inputs.B, inputs.w, inputs.a, inputs.inertia, cf, omega)
-    return StructuralModel(inputs.variant, inputs.fields, inputs.trial_functions, inputs.basis, inputs.length,
-                           omega, M, G, K, inputs.z, inputs.w, inputs.B, inputs.a, inputs.inertia, cf)
+    return _structural_model(inputs, omega, cf, M, G, K)
+
+
+def assemble_structures(inputs: StructuralInputs, omegas) -> list:
+    """:func:`assemble_structure` at each rotor speed of ``omegas`` (bit for
+    bit), the quadrature blocks that do not depend on Omega (mass, elastic
+    stiffness) computed once for all (``assemble_<variant>_at``)."""
+    from twbgen_generated import structure_assembly as gen
+    omegas = [float(omega) for omega in omegas]
+    cfs = [_centrifugal_stress(inputs, omega) for omega in omegas]
+    operators = getattr(gen, "assemble_" + inputs.variant + "_at")(inputs.B, inputs.w, inputs.a, inputs.inertia,
+                                                                    cfs, omegas)
+    return [_structural_model(inputs, omega, cf, *MGK) for omega, cf, MGK in zip(omegas, cfs, operators)]
 
 
 def structural_model(case, omega=None, trial_functions=None, basis=None, quadrature_points=None):
