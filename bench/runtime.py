@@ -1,5 +1,5 @@
 """Runtime benchmark (``make bench``), issue 12: ratios in the same process,
-one BLAS thread, best of 5 for the sweeps (sweep and bare solves
+one BLAS thread, best of 9 for the sweeps (sweep and bare solves
 interleaved), 3 elsewhere; never asserted wall-clock times.
 
 * flutter sweeps (``twbgen.flutter``, the whole call: model preparation,
@@ -89,22 +89,29 @@ def _grid_matrices(fl, case, vary, rng, points):
     return solved, solved[:points], result
 
 
-def bench_sweep(name, case, vary, rng, points, fl, repeat=5, scale=4):
+def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
     """The sweep against the bare eigen-solves of its matrices, best of
-    ``repeat`` interleaved; and, where the grid is small, the same at
+    ``repeat`` interleaved, and the median of the rounds' own ratios (each
+    sweep against the bare solves run right after it: robust to the slow
+    phases of a shared machine, which a best-of pairs across rounds); and,
+    where the grid is small, the same at
     ``scale`` times the points, which splits the sweep's cost into a fixed
     part and a part per point (to compare with the eigen-solve's)."""
     fl.flutter(case, vary, rng, points)                  # compile / warm up
     solved, grid, result = _grid_matrices(fl, case, vary, rng, points)
     # interleaved, so that the sweep and its bare solves see the same load
     # of a shared machine
+    rounds = []
     sweep, bare_grid, bare_all = interleaved_best_of([
         lambda: fl.flutter(case, vary, rng, points),
         lambda: [np.linalg.eig(A) for A in grid],
-        lambda: [np.linalg.eig(A) for A in solved]], repeat)
+        lambda: [np.linalg.eig(A) for A in solved]], repeat, rounds=rounds)
+    paired = sorted(r[0] / r[1] for r in rounds)
     out = {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],
            "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
            "ratio_grid": sweep / bare_grid, "ratio_all": sweep / bare_all,
+           "ratio_grid_paired_median": paired[len(paired) // 2] if len(paired) % 2
+           else 0.5 * (paired[len(paired) // 2 - 1] + paired[len(paired) // 2]),
            "critical": result.critical, "instability": result.instability}
     if scale and points * scale <= 250:
         big = points * scale
@@ -168,15 +175,20 @@ def bench_bifurcation(name, example, vary, rng, steps, t_end, repeat=3, clock=ti
             "responses": list(result.response)}
 
 
-def interleaved_best_of(fns, repeat=5, clock=time.process_time):
+def interleaved_best_of(fns, repeat=5, clock=time.process_time, rounds=None):
     """Best of ``repeat`` runs of each of ``fns``, run in turn (a, b, c, a,
-    b, c, ...) so that load changes of a shared machine reach all of them."""
+    b, c, ...) so that load changes of a shared machine reach all of them;
+    ``rounds`` (a list) receives each round's times."""
     best = [float("inf")] * len(fns)
     for _ in range(repeat):
+        times = []
         for i, fn in enumerate(fns):
             t0 = clock()
             fn()
-            best[i] = min(best[i], clock() - t0)
+            times.append(clock() - t0)
+            best[i] = min(best[i], times[-1])
+        if rounds is not None:
+            rounds.append(times)
     return best
 
 
@@ -225,7 +237,8 @@ def main(argv=None):
         print(f"{r['case']} ({r['points']} points, {r['solves']} solves, {r['states']} states): sweep "
               f"{r['sweep_s'] * 1e3:.1f} ms; bare eigen-solves {r['bare_grid_s'] * 1e3:.1f} ms (grid), "
               f"{r['bare_all_s'] * 1e3:.1f} ms (all); ratio {r['ratio_grid']:.2f} (grid), "
-              f"{r['ratio_all']:.2f} (all) (target <= 1.5); {r['instability']} at {r['critical']:.6g}")
+              f"{r['ratio_all']:.2f} (all) (target <= 1.5); median of the rounds' ratios "
+              f"{r['ratio_grid_paired_median']:.2f} (grid); {r['instability']} at {r['critical']:.6g}")
         if "ratio_big" in r:
             print(f"    at {r['points_big']} points: ratio {r['ratio_big']:.2f} (grid); the sweep = "
                   f"{r['fixed_s'] * 1e3:.1f} ms fixed + {r['per_point_s'] * 1e6:.0f} us a point "
