@@ -1,5 +1,5 @@
 """The batched tracking's branch permutations (:func:`twbgen.flutter._track_grid`:
-stacked solves, :func:`_track_costs` and :func:`_assignments` with
+stacked solves, :func:`_batched_assignments` (:func:`_step_costs`, :func:`_assignments`) with
 :func:`track` for the undecided steps), every branch, on the sweeps of
 ``bench/runtime.py``: the same as with the former costs (full MAC quotient,
 ``np.partition`` margin test, kept here as the reference) and, where no
@@ -54,12 +54,10 @@ def _permutations_point_by_point(sweep, values):
     return np.array(raws), np.array(perm)
 
 
-def _former_track_costs(lam0, vec0, lam, vec, products_only=False):
-    """:func:`_track_costs` before the MAC denominator was dropped."""
+def _former_track_costs(lam0, vec0, lam, vec):
+    """The batched costs before the MAC denominator was dropped."""
     prev_vec = np.conj(np.concatenate([vec0[None], vec[:-1]]))
     prod = np.matmul(prev_vec.transpose(0, 2, 1), vec)
-    if products_only:
-        return None, prod
     prev_lam = np.concatenate([lam0[None], lam[:-1]])
     num = prod.real ** 2 + prod.imag ** 2
 
@@ -135,7 +133,8 @@ def test_margin_test_equals_partition():
     sweep = fl._Sweep(case, "speed", "modal", None)
     values = np.linspace(20.0, 150.0, 27)
     lam, vec = sweep.solve(sweep.matrices(values), values)
-    cost, _ = fl._track_costs(lam[0], vec[0], lam[1:], vec[1:])
+    prev_lam, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+    cost = fl._step_costs(prev_lam, lam[1:], prod)
     rng = np.random.default_rng(1)
     for _ in range(200):
         c = cost.copy()
@@ -176,13 +175,14 @@ def test_batched_assignments_equal_full_costs(bench_grid):
 
 
 def test_costs_are_track_costs_to_round_off():
-    """:func:`_track_costs` drops the MAC denominator (unit eigenvectors):
+    """:func:`_step_costs` drops the MAC denominator (unit eigenvectors):
     its costs equal :func:`_track_cost`'s far below ``TIE_MARGIN``."""
     case = twbgen.load_case(example_path("nrel5mw_flutter"))
     sweep = fl._Sweep(case, "omega", "modal", None)
     values = np.linspace(1.5, 3.5, 9)
     lam, vec = sweep.solve(sweep.matrices(values), values)
-    cost, prod = fl._track_costs(lam[0], vec[0], lam[1:], vec[1:])
+    prev_lam, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+    cost = fl._step_costs(prev_lam, lam[1:], prod)
     for j in range(values.size - 1):
         expected = fl._track_cost(lam[j], vec[j], lam[j + 1], vec[j + 1])
         assert np.abs(cost[j] - expected).max() < 1e-2 * fl.TIE_MARGIN

@@ -4,7 +4,7 @@ Along the swept parameter P (``speed``, ``mach``, ``omega`` or ``inflow``) the
 eigenvalues of the aeroelastic state matrix are computed on a grid and
 tracked from point to point by eigenvector correlation (MAC assignment, not
 frequency sorting: modes cross); the grid is solved in stacked eigen-
-decompositions and its tracking costs computed in batches (:func:`_track_costs`),
+decompositions and its tracking decided in batches (:func:`_batched_assignments`),
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
@@ -272,16 +272,6 @@ def _distance_weight(prev_lam):
     return 0.1 / np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
 
 
-def _track_costs(lam0, vec0, lam, vec, products_only=False):
-    """Tracking costs between consecutive points, ``cost[j, r, c]``
-    (:func:`_step_costs`), and the products ``prev_vec^H vec``
-    (:func:`_step_products`; only those if ``products_only``)."""
-    prev_lam, prod = _step_products(lam0, vec0, lam, vec)
-    if products_only:
-        return None, prod
-    return _step_costs(prev_lam, lam, prod), prod
-
-
 def _batched_assignments(prev_lam, lam, prod):
     """``_assignments(_step_costs(prev_lam, lam, prod))``, the same columns,
     without the full costs where the MAC alone shows the choice certain.
@@ -327,7 +317,7 @@ def _assignments(cost):
     than the row's next column by more than ``TIE_MARGIN``; ``-1`` rows
     elsewhere (ties and collisions: :func:`track` decides those).  The
     batched costs equal :func:`track`'s to round-off (~1e-15, see
-    :func:`_track_costs`), far below the margin, so the choices are the same.
+    :func:`_step_costs`), far below the margin, so the choices are the same.
     The margin test counts, per step, the entries within ``TIE_MARGIN`` of
     their row's minimum: exactly one per row (the minimum itself) when every
     row's next column is farther than the margin."""

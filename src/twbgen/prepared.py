@@ -45,12 +45,6 @@ from twbgen.case import VARY_KEYS
 from twbgen.errors import CaseError, NumericalError
 from twbgen.structure import assemble_structures, conditioning_hint, structural_inputs, structural_model
 
-def _lhs_rhs(ops, Ms, Cs, Ks):
-    """Both sides of ``lhs x' = rhs x``
-    (:meth:`twbgen.aero.operators.AeroOperators.pencil`)."""
-    return ops.pencil(Ms, Cs, Ks)
-
-
 def state_matrix(ops, Ms, Cs, Ks):
     """``A`` of ``x' = A x``, ``x = [q, q', b]``: the same system as
     :meth:`twbgen.aero.operators.AeroOperators.state_matrix`, solved by
