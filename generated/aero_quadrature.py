@@ -77,22 +77,21 @@ def _product_blocks(tables, c, B, w, active, needed=None):
     return full
 
 
-def _scatter(tables, blocks, lag0, outs):
-    """Add the product blocks into the blocks of their slots in ``outs``."""
-    N = blocks.shape[1]
-    summed = blocks[tables.first]
-    for t, p in tables.extra:
-        summed[t] += blocks[p]
-    index = _scatter_index(tables, N, int(lag0), tuple(out.shape[1] for out in outs))
-    for k, out in enumerate(outs):
-        idx = index[k]
-        if idx is None:
+def _scatter(tables, blocks, lag0, outs, group=None, g=0):
+    """Add the product blocks into the blocks of their slots in ``outs``
+    (with ``group``: only the products ``k`` of ``group[k] == g``), by the
+    plan of :func:`_group_plan`."""
+    ncols = tuple(out.shape[1] for out in outs)
+    first, rounds, places = _group_plan(tables, group, g, blocks.shape[1], int(lag0), ncols)
+    summed = blocks[first]
+    for targets, products in rounds:
+        summed[targets] += blocks[products]
+    for k, (out, (rows, index)) in enumerate(zip(outs, places)):
+        if rows is None:
             continue
         if not out.flags.c_contiguous:
             raise ValueError(f"{tables.operators[k]}: the output arrays must be C-contiguous")
-        lo, hi = tables.groups[k]
-        flat = out.reshape(-1)
-        flat[idx] += summed[lo:hi]     # distinct blocks: no index repeats
+        out.reshape(-1)[index] += summed[rows]     # distinct blocks: no index repeats
 
 
 def assemble_terms(tables, c, B, w, active, lag0, outs):
@@ -110,34 +109,24 @@ def assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group):
     needed = np.array([outs is not None for outs in outs_by_group])[group]
     blocks = _product_blocks(tables, c, B, w, active, None if needed.all() else np.flatnonzero(needed))
     for g, outs in enumerate(outs_by_group):
-        if outs is None:
-            continue
-        ncols = tuple(out.shape[1] for out in outs)
-        first, rounds, places = _group_plan(tables, group, g, B.shape[2], int(lag0), ncols)
-        summed = blocks[first]
-        for targets, products in rounds:
-            summed[targets] += blocks[products]
-        for k, (out, (rows, index)) in enumerate(zip(outs, places)):
-            if rows is None:
-                continue
-            if not out.flags.c_contiguous:
-                raise ValueError(f"{tables.operators[k]}: the output arrays must be C-contiguous")
-            out.reshape(-1)[index] += summed[rows]     # distinct blocks: no index repeats
+        if outs is not None:
+            _scatter(tables, blocks, lag0, outs, group, g)
 
 
 def _group_plan(tables, group, g, N, lag0, ncols):
-    """What :func:`assemble_terms_grouped` adds for group ``g``: the targets
-    that some product of the group fills, each with the group's products in
-    their order (``first``, then ``rounds`` of ``(targets, products)``, the
-    k-th further product of every target that has one), and per output the
-    targets' rows in that list and their flat indices.  The sums are
-    :func:`_scatter`'s with the other groups' products left out instead of
-    zeroed (the same numbers).  Kept per table set."""
-    key = ("group", group.tobytes(), g, N, lag0, ncols)
+    """What :func:`_scatter` adds (for the products of group ``g``, or all
+    with ``group`` None): the targets that some product fills, each with its
+    products in their order (``first``, then ``rounds`` of ``(targets,
+    products)``, the k-th further product of every target that has one), and
+    per output the targets' rows in that list and their flat indices.  A
+    group's sums leave the other groups' products out instead of adding them
+    as zeros (the same numbers).  Kept per table set."""
+    key = ("group", None if group is None else group.tobytes(), g, N, lag0, ncols)
     if key in tables.scatter_cache:
         return tables.scatter_cache[key]
     index = _scatter_index(tables, N, lag0, ncols)
-    members = [[q for q in tables.contributions[t] if group[q] == g] for t in range(len(tables.targets))]
+    members = [[q for q in tables.contributions[t] if group is None or group[q] == g]
+               for t in range(len(tables.targets))]
     filled = [t for t, qs in enumerate(members) if qs]
     first = np.array([members[t][0] for t in filled], dtype=np.int64)
     rounds = []
@@ -151,7 +140,10 @@ def _group_plan(tables, group, g, N, lag0, ncols):
         if index[k] is None or not rows:
             places.append((None, None))
         else:
-            places.append((np.array(rows, dtype=np.int64), index[k][np.array([filled[i] - lo for i in rows])]))
+            # consecutive rows as a slice: a view of the sums, no gather
+            picked = slice(rows[0], rows[-1] + 1) if rows == list(range(rows[0], rows[-1] + 1)) \
+                else np.array(rows, dtype=np.int64)
+            places.append((picked, index[k][np.array([filled[i] - lo for i in rows])]))
     tables.scatter_cache[key] = (first, tuple(rounds), tuple(places))
     return tables.scatter_cache[key]
 

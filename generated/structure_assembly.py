@@ -101,17 +101,9 @@ TERMS = {
 def assemble_terms(terms, c, B, w, nfields):
     """``M, G, K`` from the rows ``terms`` and their coefficients ``c[row, p]``:
     one batched product ``(B_test * w c) @ B_trial^T`` per row, added into its
-    block of its operator in the order of the rows."""
-    N = B.shape[2]
-    n = nfields * N
-    out = np.zeros((len(OPERATORS), n, n))
-    if len(terms):
-        left = B[terms[:, 1], terms[:, 2]] * (c * w)[:, None, :]
-        blocks = np.matmul(left, B[terms[:, 3], terms[:, 4]].transpose(0, 2, 1))
-        flat = out.reshape(-1)
-        for rows, index in _block_layout(terms, nfields, N):
-            flat[index] += blocks[rows]
-    return out[0], out[1], out[2]
+    block of its operator in the order of the rows (:func:`assemble_terms_sets`
+    with one set)."""
+    return assemble_terms_sets(terms, [c], B, w, nfields)[0]
 
 
 _LAYOUTS = {}

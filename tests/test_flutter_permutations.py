@@ -126,14 +126,20 @@ def test_permutations_equal_point_by_point(bench_grid):
         assert np.array_equal(perm, perm_ref)
 
 
+def _grid_steps(sweep, values):
+    """The grid's eigenpairs ``lam, vec`` and its steps' ``prev_lam, prod``
+    (:func:`_step_products`)."""
+    lam, vec = sweep.solve(sweep.matrices(values), values)
+    return (lam, vec) + fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+
+
 def test_margin_test_equals_partition():
     """The counting margin test of :func:`_assignments` decides as the
     former partition one, also at and around ``TIE_MARGIN``."""
     case = twbgen.load_case(example_path("table_4_3_cas_m75"))
     sweep = fl._Sweep(case, "speed", "modal", None)
     values = np.linspace(20.0, 150.0, 27)
-    lam, vec = sweep.solve(sweep.matrices(values), values)
-    prev_lam, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+    lam, vec, prev_lam, prod = _grid_steps(sweep, values)
     cost = fl._step_costs(prev_lam, lam[1:], prod)
     rng = np.random.default_rng(1)
     for _ in range(200):
@@ -152,8 +158,7 @@ def test_batched_assignments_equal_full_costs(bench_grid):
     eigenvalues tell them apart) or nearly does, at and around
     ``TIE_MARGIN``."""
     index, sweep, values, _ = bench_grid
-    lam, vec = sweep.solve(sweep.matrices(values[:40]), values[:40])
-    prev_lam, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+    lam, vec, prev_lam, prod = _grid_steps(sweep, values[:40])
     full = fl._assignments(fl._step_costs(prev_lam, lam[1:], prod))
     assert np.array_equal(fl._batched_assignments(prev_lam, lam[1:], prod.copy()), full)
     rng = np.random.default_rng(2)
@@ -180,8 +185,7 @@ def test_costs_are_track_costs_to_round_off():
     case = twbgen.load_case(example_path("nrel5mw_flutter"))
     sweep = fl._Sweep(case, "omega", "modal", None)
     values = np.linspace(1.5, 3.5, 9)
-    lam, vec = sweep.solve(sweep.matrices(values), values)
-    prev_lam, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:])
+    lam, vec, prev_lam, prod = _grid_steps(sweep, values)
     cost = fl._step_costs(prev_lam, lam[1:], prod)
     for j in range(values.size - 1):
         expected = fl._track_cost(lam[j], vec[j], lam[j + 1], vec[j + 1])
