@@ -47,7 +47,7 @@ def _permutations_point_by_point(sweep, values):
     raws, perm = [lam], [np.arange(lam.size)]
     for v in values[1:]:
         lam1, vec1 = sweep.eigenpairs(v)
-        cols = fl.assignment(fl._track_cost(lam[perm[-1]], vec[:, perm[-1]], lam1, vec1))
+        cols = fl.branch_assignment(lam[perm[-1]], lam1, fl._track_cost(lam[perm[-1]], vec[:, perm[-1]], lam1, vec1))
         perm.append(cols)
         raws.append(lam1)
         lam, vec = lam1, vec1
@@ -192,3 +192,61 @@ def test_costs_are_track_costs_to_round_off():
         assert np.abs(cost[j] - expected).max() < 1e-2 * fl.TIE_MARGIN
         assert np.allclose(prod[j], np.conj(vec[j]).T @ vec[j + 1], rtol=0.0, atol=1e-14)
 
+
+
+def _splitting_pair(p):
+    """``[[-1, 1], [p, -1]]``: eigenvalues ``-1 +- sqrt(p)``, a complex pair
+    for ``p < 0`` that turns into two real roots for ``p > 0``; the
+    eigenvectors ``[1, +-sqrt(p)]`` (unit), conjugate for ``p < 0``."""
+    A = np.array([[-1.0, 1.0], [p, -1.0]])
+    lam, vec = np.linalg.eig(A)
+    lam, vec = lam.astype(complex), vec.astype(complex)
+    return lam, vec / np.sqrt(np.sum(np.abs(vec) ** 2, axis=0))
+
+
+@pytest.mark.parametrize("rows", [(0, 1), (1, 0)])
+@pytest.mark.parametrize("order", [(0, 1), (1, 0)])
+def test_pair_split_tie_is_decided_one_way(rows, order):
+    """Where a complex pair becomes two real roots, both ways of continuing
+    the pair cost exactly the same; the member with Im > 0 continues by the
+    larger real root, whatever the order of the branches and LAPACK's
+    order of the roots."""
+    lam0, vec0 = _splitting_pair(-0.01)
+    lam0, vec0 = lam0[list(rows)], vec0[:, list(rows)]
+    lam1, vec1 = _splitting_pair(0.01)
+    cols = list(order)
+    lam1, vec1 = lam1[cols], vec1[:, cols]
+    cost = fl._track_cost(lam0, vec0, lam1, vec1)
+    np.testing.assert_array_equal(cost[0], cost[1])           # the exact tie
+    tracked, _ = fl.track(lam0, vec0, lam1, vec1)
+    upper = int(np.argmax(lam0.imag))
+    assert tracked[upper] == pytest.approx(-0.9) and tracked[1 - upper] == pytest.approx(-1.1)
+
+
+@pytest.mark.parametrize("order", [(0, 1), (1, 0)])
+def test_real_roots_joining_a_pair_keep_the_split_order(order):
+    """The reverse step: the larger real root continues by the member with
+    Im > 0, so a pair that splits and joins again is tracked back onto
+    itself."""
+    lam0, vec0 = _splitting_pair(0.01)
+    lam1, vec1 = _splitting_pair(-0.01)
+    cols = list(order)
+    lam1, vec1 = lam1[cols], vec1[:, cols]
+    tracked, tracked_vec = fl.track(lam0, vec0, lam1, vec1)
+    larger = int(np.argmax(lam0.real))
+    assert tracked[larger].imag > 0.0 and tracked[1 - larger].imag < 0.0
+    lam2, vec2 = _splitting_pair(0.01)
+    back, _ = fl.track(tracked, tracked_vec, lam2, vec2)
+    np.testing.assert_array_equal(back, lam0)
+
+
+def test_pair_rule_leaves_costs_that_are_not_tied():
+    """The rule only chooses among optimal assignments: where the costs
+    differ (a branch is nearer one root) the assignment stands."""
+    prev = np.array([-1.0 + 0.1j, -1.0 - 0.1j])
+    lam = np.array([-1.1 + 0.0j, -0.9 + 0.0j])
+    cost = np.array([[0.1, 0.2], [0.3, 0.4]])       # row 0 prefers column 0 by less than row 1 does
+    cols = fl.branch_assignment(prev, lam, cost)
+    np.testing.assert_array_equal(cols, fl.assignment(cost))
+    tied = np.array([[0.1, 0.1], [0.1, 0.1]])
+    np.testing.assert_array_equal(lam[fl.branch_assignment(prev, lam, tied)], [-0.9, -1.1])

@@ -6,7 +6,11 @@ tracked from point to point by eigenvector correlation (MAC assignment, not
 frequency sorting: modes cross); the grid is solved in stacked eigen-
 decompositions and its tracking decided in batches (:func:`_batched_assignments`),
 with :func:`track` deciding every step that is not certain there, so the
-branches are those of point-by-point tracking.  The first grid interval in which a tracked
+branches are those of point-by-point tracking.  Where a complex pair turns
+into two real roots (or two real roots into a pair) both ways of continuing
+it cost exactly the same; :func:`_pair_ties` decides those ties one way
+(the member with ``Im > 0`` and the larger real root continue each other),
+so round-off of the matrices does not.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
 which is refined on that branch (:func:`_refine`): Newton steps (exact
 ``dA/dP``: the speed-affine split) or inverse quadratic interpolation on its
@@ -341,8 +345,50 @@ def _track_cost(prev_lam, prev_vec, lam, vec, prod=None):
 
 def track(prev_lam, prev_vec, lam, vec):
     """Permutation of (lam, vec) continuing the previous branches."""
-    cols = assignment(_track_cost(prev_lam, prev_vec, lam, vec))
+    cols = branch_assignment(prev_lam, lam, _track_cost(prev_lam, prev_vec, lam, vec))
     return lam[cols], vec[:, cols]
+
+
+def branch_assignment(prev_lam, lam, cost):
+    """:func:`assignment` of the branches ``prev_lam`` (rows of ``cost``) to
+    the eigenvalues ``lam`` (its columns), the exact ties of a complex pair
+    and two real roots decided by :func:`_pair_ties`."""
+    return _pair_ties(prev_lam, lam, assignment(cost), cost)
+
+
+def _pair_ties(prev_lam, lam, cols, cost):
+    """The assignment ``cols`` with the ties between a conjugate pair and two
+    real roots decided one way.
+
+    A real state matrix's complex eigenvalues come in exact conjugate pairs
+    with conjugate eigenvectors (LAPACK), so where a pair ``sigma +- i w``
+    turns into two real roots between two points, each member's cost to
+    each real root is the same (``|a^H u| = |a^T u|`` for a real ``u``, and
+    the same distance): both ways of continuing the pair are optimal, and
+    round-off of the matrices (or LAPACK's order of the roots) would pick
+    one.  The member with ``Im > 0`` continues by the larger real root; and
+    where two real roots join into a pair (the same tie, row-wise), the
+    larger root continues by the member with ``Im > 0``, so a pair that
+    splits and joins again keeps its order.  Applied only where the costs
+    show the tie exactly: the choice is among the optimal assignments."""
+    new = lam[cols]
+    real_new = new.imag == 0.0
+    for i in np.flatnonzero((prev_lam.imag > 0.0) & real_new):         # a pair split
+        partner = np.flatnonzero((prev_lam == np.conj(prev_lam[i])) & real_new)
+        if partner.size:
+            k = int(partner[0])
+            ci, ck = cols[i], cols[k]
+            if cost[i, ci] == cost[k, ci] and cost[i, ck] == cost[k, ck] and lam[ci].real < lam[ck].real:
+                cols[i], cols[k] = ck, ci
+    real_prev = prev_lam.imag == 0.0
+    for i in np.flatnonzero(real_prev & (new.imag > 0.0)):              # two real roots joined
+        partner = np.flatnonzero(real_prev & (new == np.conj(new[i])))
+        if partner.size:
+            k = int(partner[0])
+            ci, ck = cols[i], cols[k]
+            if cost[i, ci] == cost[i, ck] and cost[k, ci] == cost[k, ck] and prev_lam[i].real < prev_lam[k].real:
+                cols[i], cols[k] = ck, ci
+    return cols
 
 
 def assignment(cost):
@@ -439,7 +485,7 @@ def _track_grid(sweep, values, omega_ref, progress=False):
                 prev_vec = last[1] if j < start else vec_c[j - start]
                 cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
                                    vec_c[j + 1 - start], prods[jj][perm[j]])
-                perm[j + 1] = assignment(cost)
+                perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost)
         if first_unstable is None:
             bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
             if bad.any():
