@@ -144,7 +144,7 @@ class AeroelasticModel:
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
         # built on first use: the rotating blade's standard-form modal problem,
         # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
-        self._dK = self._slices = self._standard = self._structure = self._adds = None
+        self._dK = self._slices = self._standard = self._adds = None
         self._E = self._gram_inv = self._flat = None
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
@@ -385,7 +385,7 @@ class AeroelasticModel:
             return self._rotating_states(points)[0]
         return np.stack([self.system_at(**p).A for p in points])
 
-    def _rotating_modes(self, omegas):
+    def _rotating_modes(self, omegas, with_values=False):
         """The first ``modes`` mass-normalised modes of the blade at each rotor
         speed, ``shapes[point, :, mode]``.  ``M`` does not depend on Omega and
         ``K = K0 + Omega^2 dK`` (:meth:`StructuralModel.at_omega`), so the
@@ -394,7 +394,8 @@ class AeroelasticModel:
         one stacked symmetric eigen-solve, ``Phi = L^-T Y``.  An eigenvector's
         sign is arbitrary; each mode's is set against the modes at rest (its
         largest component in them positive), so that the modal coordinates of
-        neighbouring rotor speeds correlate (the tracking compares them)."""
+        neighbouring rotor speeds correlate (the tracking compares them).
+        ``with_values``: ``(omega^2[point, mode], shapes)``."""
         if self._standard is None:
             M, K0 = self.at_rest.M, self.at_rest.K
             try:
@@ -422,6 +423,8 @@ class AeroelasticModel:
         overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
         pick = overlap[np.arange(len(om2))[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
         Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
+        if with_values:
+            return w2[:, :m], np.matmul(LinvT, Y)
         return np.matmul(LinvT, Y)
 
     def _rotating_states(self, points):
@@ -435,14 +438,13 @@ class AeroelasticModel:
         all points in one matrix product, whose rows may differ from a
         single point's by round-off: BLAS forwards a one-row product to its
         matrix-vector kernel).  The operators that are adjacent in the flat
-        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) and the structural matrices
-        (``M, G(1), K0, dK``) are projected as one stack each: the same
-        products, matrix by matrix, as one call each.
+        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) are projected as one stack
+        each: the same products, matrix by matrix, as one call each.
 
-        (``Phi^T M Phi = I`` and ``Phi^T K Phi = diag(omega^2)`` hold to
-        round-off but are projected all the same: the batched tracking's
-        tie between the two real roots of the Table 4-8 blade's 2F pair,
-        ``tests/test_flutter_batched.py``, flips on a change of 1e-13.)"""
+        The modes are M-orthonormal and ``K``-orthogonal, so the projected
+        structure is ``Ms = I`` and ``Ks = diag(omega^2)`` (the eigenvalues
+        of the stacked solve; the projections give them to round-off) and
+        only the gyroscopic ``G`` is projected."""
         pieces = self.strips
         k = len(points)
         omegas = [p["omega"] for p in points]
@@ -452,12 +454,13 @@ class AeroelasticModel:
             shapes = np.broadcast_to(self.shapes, (k,) + self.shapes.shape)
             Ms, Gs, Ks = (np.broadcast_to(X, (k,) + X.shape) for X in self.projected)
         else:
-            shapes = self._rotating_modes(omegas)
+            w2, shapes = self._rotating_modes(omegas, with_values=True)
             om = om_[:, :, None]
-            projected = np.matmul(np.matmul(shapes.transpose(0, 2, 1)[:, None], self._structure_stack()),
-                                  shapes[:, None])
-            Ms, Gs = projected[:, 0], om * projected[:, 1]
-            Ks = projected[:, 2] + om * om * projected[:, 3]
+            m = shapes.shape[2]
+            Gs = om * np.matmul(np.matmul(shapes.transpose(0, 2, 1), self.spun.G), shapes)
+            Ms = np.broadcast_to(np.eye(m), (k, m, m))
+            Ks = np.zeros((k, m, m))
+            Ks[:, np.arange(m), np.arange(m)] = w2
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
@@ -492,14 +495,6 @@ class AeroelasticModel:
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
-
-    def _structure_stack(self):
-        """``[M, G(1 rad/s), K0, dK]`` of the rotating blade as one array (the
-        projections of :meth:`_rotating_states`), built at first use (after
-        :meth:`_rotating_modes`, which sets ``dK``)."""
-        if self._structure is None:
-            self._structure = np.stack([self.at_rest.M, self.spun.G, self.at_rest.K, self._dK])
-        return self._structure
 
     def _flat_buffer(self, k, size):
         """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
