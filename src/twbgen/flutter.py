@@ -184,13 +184,8 @@ class _Sweep:
             raise NumericalError(f"non-finite eigenvalues at {self.vary} = {values[int(np.argmin(finite))]:g}")
         if lam.dtype.kind != "c":      # every eigenvalue real at every point
             lam, vec = lam.astype(complex), vec.astype(complex)
-        # LAPACK's vectors have unit norm to a few ulp; normalised once more,
-        # as the branches of coalescing roots were tracked (their ties are
-        # decided at that level).  np.linalg.norm's sum, and a product with
-        # the reciprocal: what the complex division by a real norm computes
-        # (its ratio of parts is 0), without the division's cost
-        norms = np.sqrt(np.add.reduce((vec.conj() * vec).real, axis=1))
-        np.multiply(vec, (1.0 / norms)[:, None, :], out=vec)
+        # LAPACK's vectors have unit norm to a few ulp (dgeev normalises
+        # each; numpy's complex pairs are its columns): not normalised again
         return lam, vec
 
     def matrices(self, values):
@@ -251,7 +246,7 @@ def _step_costs(prev_lam, lam, prod):
     max(1, |lambda|max)``, as :func:`track`.
 
     The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
-    normalises them, ``solve`` once more): the MAC's denominator
+    normalises them): the MAC's denominator
     ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
     differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
     (:func:`_assignments`).  The costs are built in place in two float
