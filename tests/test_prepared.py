@@ -223,3 +223,29 @@ def test_state_size_is_the_matrices(name, vary):
     values = {"speed": [40.0, 90.0], "omega": [1.0, 2.0], "inflow": [5.0, 9.0]}[vary]
     assert model.state_size() == model.state_matrices(values).shape[1]
     assert AeroelasticModel(case_from_dict(TABLE_4_12), "mach").state_size() is None
+
+
+@pytest.mark.parametrize("name", ["nrel5mw_flutter", "table_4_8_blade_m75"])
+def test_distinct_strip_shares_reproduce_all_blocks(name, monkeypatch):
+    """The U-linear strip shares with only the distinct blocks (the rest
+    copies at a constant ratio, :func:`twbgen.prepared._distinct_shares`)
+    give the sums of all blocks to round-off; with the proportionality test
+    disabled every block is kept."""
+    import twbgen.prepared as prepared
+    case = twbgen.load_case(example_path(name))
+    model = AeroelasticModel(case, "omega")
+    monkeypatch.setattr(prepared, "PROPORTIONAL_RTOL", -1.0)
+    full = AeroelasticModel(case, "omega")
+    N = model.N
+    assert not full.strips["copies"]
+    assert full.strips["T1"].shape[1] == 12 * N * N
+    # Jones's two lag fields: G's, S1's and Lam's second-field blocks are copies
+    assert model.strips["T1"].shape[1] <= 8 * N * N and len(model.strips["copies"]) >= 3
+    omegas = np.linspace(1.0, 12.0, 41)
+    inflows = np.linspace(0.0, 30.0, 41)
+    U = np.sqrt(inflows[:, None] ** 2 + (omegas[:, None] * (case.operating.hub_radius + model.z)) ** 2)
+    got = model._strip_sums(model.strips, omegas, inflows, U)
+    ref = full._strip_sums(full.strips, omegas, inflows, U)
+    assert np.abs(got - ref).max() <= 1e-14 * np.abs(ref).max()
+    one = model._strip_sums(model.strips, omegas[:1], inflows[:1], U[:1])
+    assert np.abs(one - ref[:1]).max() <= 1e-14 * np.abs(ref).max()

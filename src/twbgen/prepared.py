@@ -89,6 +89,121 @@ def _rest_and_spun(case):
     return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
+# Relative tolerance (of a block's largest entry) below which one U-linear
+# block of the strip shares counts as a constant multiple of another.
+PROPORTIONAL_RTOL = 1e-13
+
+
+def _proportional_source(T, i, kept, rtol):
+    """``(j, ratio)`` if block ``i`` of the shares ``T[strip, block, N, N]``
+    is ``ratio`` times the kept block ``j`` at every strip (least-squares
+    ratio, residual at most ``rtol`` of block ``i``'s largest entry), else None."""
+    b = T[:, i]
+    scale = np.abs(b).max()
+    for j in kept:
+        a = T[:, j]
+        aa = float(np.vdot(a, a))
+        if aa == 0.0:
+            continue
+        ratio = float(np.vdot(a, b)) / aa
+        if np.abs(b - ratio * a).max() <= rtol * scale:
+            return j, ratio
+    return None
+
+
+def _rectangles(cells):
+    """``cells`` ``[(block row, block column)]`` as rectangles ``(rows, cols,
+    members)``: all of them as one if they fill a contiguous grid row by row
+    (the order of ``pieces["blocks"]``), else one per cell."""
+    rows = sorted({r for r, _ in cells})
+    cols = sorted({c for _, c in cells})
+    if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
+            and cols == list(range(cols[0], cols[-1] + 1)):
+        return [(range(rows[0], rows[-1] + 1), range(cols[0], cols[-1] + 1), list(range(len(cells))))]
+    return [(range(r, r + 1), range(c, c + 1), [n]) for n, (r, c) in enumerate(cells)]
+
+
+def _distinct_shares(pieces, N):
+    """The strip pieces of :meth:`AeroelasticModel._strip_polynomials` with
+    only the distinct U-linear blocks in ``T1`` (the per-point GEMM ``U @ T1``
+    and its memory traffic are the largest part of a sweep point's sums).
+
+    Why blocks repeat: Jones's two-term Wagner approximation gives the two lag
+    fields the same source (the downwash: ``S1``'s blocks of both fields are
+    equal), loads on the structure in the ratio ``A2 b2 : A1 b1`` (``G``'s
+    column blocks, 0.335 / 0.165) and decay rates ``b2 : b1`` (``Lam``'s
+    diagonal blocks, 0.3 / 0.0455); and where the v0 and phi trial functions
+    are the same (a blade of one basis) even blocks of different operators are
+    the same outer product at every strip, times constant coefficients.
+    Every block is tested (:func:`_proportional_source`, tolerance
+    :data:`PROPORTIONAL_RTOL`), so a case without this structure keeps all
+    its blocks.
+
+    In the result ``T1``'s columns are runs, ``pieces["blocks"]`` one
+    ``(operator, row, col, h, w)`` per run: the run is the row-major ``h x w``
+    part of the operator at ``row, col`` (an operator's kept blocks that fill
+    a grid form one run, so a full operator is one contiguous add), and
+    ``pieces["copies"]`` the proportional blocks, ``(operator, row, col, h, w,
+    run, sub_row, sub_col, ratio)``: ``ratio`` times the run's ``h x w`` part
+    at ``sub_row, sub_col``."""
+    T1, blocks = pieces["T1"], pieces["blocks"]
+    P = T1.shape[0]
+    T = T1.reshape(P, len(blocks), N, N)
+    kept, source = [], {}
+    for i in range(len(blocks)):
+        found = _proportional_source(T, i, kept, PROPORTIONAL_RTOL)
+        if found is None:
+            kept.append(i)
+        else:
+            source[i] = found
+    runs, columns, where = [], [], {}        # where: kept block -> (run, sub_row, sub_col)
+    names = list(dict.fromkeys(name for name, _, _ in blocks))
+    for name in names:
+        own = [i for i in kept if blocks[i][0] == name]
+        if not own:
+            continue
+        cells = [(blocks[i][1] // N, blocks[i][2] // N) for i in own]
+        for rows, cols, members in _rectangles(cells):
+            grid = np.empty((P, len(rows), N, len(cols), N))
+            for m in members:
+                r, c = cells[m]
+                grid[:, r - rows.start, :, c - cols.start, :] = T[:, own[m]]
+                where[own[m]] = (len(runs), (r - rows.start) * N, (c - cols.start) * N)
+            runs.append((name, rows.start * N, cols.start * N, len(rows) * N, len(cols) * N))
+            columns.append(grid.reshape(P, -1))
+    copies = []
+    for i, (j, ratio) in source.items():
+        name, row, col = blocks[i]
+        run, sub_row, sub_col = where[j]
+        copies.append((name, row, col, N, N, run, sub_row, sub_col, ratio))
+    return dict(pieces, T1=np.ascontiguousarray(np.concatenate(columns, axis=1)), blocks=runs,
+                copies=_merged_copies(copies, runs))
+
+
+def _merged_copies(copies, runs):
+    """The copies of :func:`_distinct_shares` with those of one operator that
+    take one whole run at one ratio (to round-off: within
+    :data:`PROPORTIONAL_RTOL` of each other) in the run's arrangement merged
+    into one (``G``'s second column of blocks from its first: one add)."""
+    merged, done = [], set()
+    for n, (name, row, col, h, w, run, sub_row, sub_col, ratio) in enumerate(copies):
+        if n in done:
+            continue
+        _, _, _, rh, rw = runs[run]
+        group = [m for m, c in enumerate(copies) if c[0] == name and c[5] == run and m not in done
+                 and abs(c[8] - ratio) <= PROPORTIONAL_RTOL * abs(ratio)
+                 and (c[1] - row, c[2] - col) == (c[6] - sub_row, c[7] - sub_col)]
+        cells = {(copies[m][6], copies[m][7]) for m in group}
+        whole = {(a, b) for a in range(0, rh, h) for b in range(0, rw, w)}
+        if (sub_row, sub_col) == (0, 0) and cells == whole and len(group) > 1:
+            done.update(group)
+            merged.append((name, row, col, rh, rw, run, 0, 0, ratio))
+        else:
+            done.add(n)
+            merged.append(copies[n])
+    return merged
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -250,8 +365,8 @@ class AeroelasticModel:
         ops = np.searchsorted(starts, firsts, side="right") - 1
         rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
         blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
-        return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
-                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
+        return _distinct_shares({"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
+                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}, N)
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
@@ -515,50 +630,45 @@ class AeroelasticModel:
     def _strip_sums(self, pieces, omegas, inflows, U, out=None):
         """The flat operators ``[point, entry]`` of :meth:`_strip_polynomials`
         at rotor speeds ``omegas``, inflows ``inflows`` and strip speeds
-        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``."""
+        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``, the
+        U-linear part from the distinct blocks (:func:`_distinct_shares`)."""
         k = len(omegas)
         flat = np.empty((k, pieces["T0"].size)) if out is None else out
         flat[:] = pieces["T0"]
         in2, om2 = (np.asarray(inflows, dtype=float) ** 2)[:, None], (np.asarray(omegas, dtype=float) ** 2)[:, None]
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
-        N = self.N
         linear = U @ pieces["T1"]
-        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
-            flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :] += \
-                linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N).transpose(0, 1, 3, 2, 4)
+        for target, source, ratio in self._linear_adds(pieces):
+            part = source(linear)
+            target(flat)[...] += part if ratio == 1.0 else ratio * part
         return flat
 
     def _linear_adds(self, pieces):
-        """Where :meth:`_strip_sums` adds the U-linear blocks (``pieces["blocks"]``,
-        the N x N runs of ``T1``'s columns): per operator, a grid of block
-        rows and columns that its consecutive blocks fill row by row is one
-        add (``(start, stop)`` of the operator in the flat pieces, its shape
-        as ``(block rows, N, block columns, N)``, the grid's row and column
-        slices, ``T1``'s columns), other blocks one add each.  The same
-        element-wise additions as one add per block; built at first use."""
+        """Where :meth:`_strip_sums` adds the U-linear runs and copies of
+        :func:`_distinct_shares`: ``(target, source, ratio)``, ``target(flat)``
+        the operator's part as a ``[point, h, w]`` view of the flat sums,
+        ``source(linear)`` the run's part as a view of ``U @ T1``; built at
+        first use."""
         if self._adds is None:
-            N, adds, i = self.N, [], 0
             spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
-            blocks = pieces["blocks"]
-            while i < len(blocks):
-                name = blocks[i][0]
-                j = i
-                while j < len(blocks) and blocks[j][0] == name:
-                    j += 1
-                cells = [(row // N, col // N) for _, row, col in blocks[i:j]]
-                rows = sorted({r for r, _ in cells})
-                cols = sorted({c for _, c in cells})
+            starts = np.cumsum([0] + [h * w for _, _, _, h, w in pieces["blocks"]]).tolist()
+
+            def view(a, b, shape, row, col, h, w):
+                return lambda x: x[:, a:b].reshape((x.shape[0],) + tuple(shape))[:, row:row + h, col:col + w]
+
+            def target(name, row, col, h, w):
                 a, b, shape = spans[name]
-                grid = (shape[0] // N, N, shape[1] // N, N)
-                if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
-                        and cols == list(range(cols[0], cols[-1] + 1)):
-                    adds.append(((a, b), grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
-                                 slice(i * N * N, j * N * N)))
-                else:
-                    adds.extend(((a, b), grid, (slice(r, r + 1), slice(c, c + 1)),
-                                 slice((i + n) * N * N, (i + n + 1) * N * N)) for n, (r, c) in enumerate(cells))
-                i = j
+                return view(a, b, shape, row, col, h, w)
+
+            def run_part(run, sub_row, sub_col, h, w):
+                _, _, _, rh, rw = pieces["blocks"][run]
+                return view(starts[run], starts[run + 1], (rh, rw), sub_row, sub_col, h, w)
+
+            adds = [(target(name, row, col, h, w), run_part(n, 0, 0, h, w), 1.0)
+                    for n, (name, row, col, h, w) in enumerate(pieces["blocks"])]
+            adds += [(target(name, row, col, h, w), run_part(run, sub_row, sub_col, h, w), ratio)
+                     for name, row, col, h, w, run, sub_row, sub_col, ratio in pieces["copies"]]
             self._adds = adds
         return self._adds
 
