@@ -580,36 +580,60 @@ class AeroelasticModel:
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
         flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
-        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
-        n_ops = pieces["shapes"][0]
         P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
-        PT = P.transpose(0, 2, 1)
-        # Ma, Ca, Ka (adjacent in the flat pieces) and S2, S1, S0 projected
-        # as one stack each
-        MCK = np.matmul(np.matmul(PT[:, None], flat[:, a0:g0].reshape((k, 3) + n_ops)), P[:, None])
-        S210 = np.matmul(flat[:, s0:s1].reshape((k, 3) + pieces["shapes"][4]), P[:, None])
-        Ga = np.matmul(PT, flat[:, g0:g1].reshape((k,) + pieces["shapes"][3]))
+        MCK, Ga, S210, Lam = self._modal_strip_operators(pieces, flat, P)
+        A = self._stacked_state_matrices(Ms, Gs, Ks, MCK, Ga, S210, Lam)
+        if not np.all(np.isfinite(A)):
+            raise NumericalError("aeroelastic state matrix contains NaN or inf")
+        return A, shapes
+
+    def _modal_strip_operators(self, pieces, flat, P):
+        """The flat strip operators on the modes ``P[point, v0/phi row, mode]``
+        (:meth:`_reduce`): ``MCK[point, 3]`` = ``P^T X P`` for ``X = Ma, Ca,
+        Ka``, ``Ga = P^T G``, ``S210[point, 3]`` = ``X P`` for ``X = S2, S1,
+        S0`` and ``Lam``.  Few, larger products (a stacked ``matmul`` is one
+        BLAS call per matrix): the right projections of the operators that are
+        adjacent in the flat pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) one
+        product each, then ``P^T`` times ``[Ma P, Ca P, Ka P, G]`` side by side."""
+        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
+        k, rows, m = P.shape
+        n_lag = pieces["shapes"][3][1]
+        right = np.matmul(flat[:, a0:g0].reshape(k, 3 * rows, rows), P)            # [Ma; Ca; Ka] P
+        S210 = np.matmul(flat[:, s0:s1].reshape(k, -1, rows), P).reshape(k, 3, -1, m)
+        sides = np.empty((k, rows, 3 * m + n_lag))
+        sides[:, :, :3 * m].reshape(k, rows, 3, m)[...] = right.reshape(k, 3, rows, m).transpose(0, 2, 1, 3)
+        sides[:, :, 3 * m:] = flat[:, g0:g1].reshape(k, rows, n_lag)
+        left = np.matmul(P.transpose(0, 2, 1), sides)
+        MCK = left[:, :, :3 * m].reshape(k, m, 3, m).transpose(0, 2, 1, 3)
         Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
-        # state_matrix, stacked
-        n, nl, N = P.shape[2], Lam.shape[1], self.N
-        E = self._gram_E(pieces["template"])
-        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(MCK, E))
+        return MCK, left[:, :, 3 * m:], S210, Lam
+
+    def _stacked_state_matrices(self, Ms, Gs, Ks, MCK, Ga, S210, Lam):
+        """:func:`state_matrix` at every point at once from the modal
+        structure and strip operators (:meth:`_modal_strip_operators`): one
+        stacked inverse of ``Mt = Ms + Ma``, and the lag rows with the
+        block diagonal ``I (x) Gram^-1`` as one product per point."""
+        k, n = Ms.shape[0], Ms.shape[1]
+        nl = Lam.shape[1]
+        A = np.zeros((k, 2 * n + nl, 2 * n + nl))
         A[:, :n, n:2 * n] = np.eye(n)
         rhs = np.empty((k, n, 2 * n + nl))
         np.negative(Ks + MCK[:, 2], out=rhs[:, :, :n])
         np.negative(Gs + MCK[:, 1], out=rhs[:, :, n:2 * n])
         rhs[:, :, 2 * n:] = Ga
-        A[:, n:2 * n] = np.linalg.solve(Ms + MCK[:, 0], rhs)
+        # Mt = I + Ma on M-orthonormal modes: well conditioned (the air's
+        # apparent mass is small beside the structure's), so its inverse times
+        # the right-hand side is the solve to round-off, at half the cost of
+        # the stacked LAPACK solve with 2n + nl right-hand sides
+        np.matmul(np.linalg.inv(Ms + MCK[:, 0]), rhs, out=A[:, n:2 * n])
         if nl:
             # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
             rest = np.matmul(S210[:, 0], A[:, n:2 * n])
             rest[:, :, :n] += S210[:, 2]
             rest[:, :, n:2 * n] += S210[:, 1]
             rest[:, :, 2 * n:] -= Lam
-            A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
-        if not np.all(np.isfinite(A)):
-            raise NumericalError("aeroelastic state matrix contains NaN or inf")
-        return A, shapes
+            np.matmul(self._lag_gram_inverse(nl), rest, out=A[:, 2 * n:])
+        return A
 
     def _flat_buffer(self, k, size):
         """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
@@ -621,10 +645,13 @@ class AeroelasticModel:
             buf = self._flat = np.empty((max(k, 1), size))
         return buf[:k]
 
-    def _gram_inverse(self, E):
-        """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
+    def _lag_gram_inverse(self, nl):
+        """``I (x) Gram^-1`` of the lag fields (one Gram matrix of the trial
+        functions per field, the same for all; built at first use)."""
         if self._gram_inv is None:
-            self._gram_inv = np.linalg.inv(E[:self.N, :self.N])
+            E = self._gram_E(self.strips["template"])
+            gram_inv = np.linalg.inv(E[:self.N, :self.N])
+            self._gram_inv = np.kron(np.eye(nl // self.N), gram_inv)
         return self._gram_inv
 
     def _strip_sums(self, pieces, omegas, inflows, U, out=None):
