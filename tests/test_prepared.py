@@ -229,18 +229,21 @@ def test_state_size_is_the_matrices(name, vary):
 def test_distinct_strip_shares_reproduce_all_blocks(name, monkeypatch):
     """The U-linear strip shares with only the distinct blocks (the rest
     copies at a constant ratio, :func:`twbgen.prepared._distinct_shares`)
-    give the sums of all blocks to round-off; with the proportionality test
-    disabled every block is kept."""
+    and of symmetric blocks only the upper triangles give the sums of all
+    blocks to round-off, for many points and for one; with the tests
+    disabled every block and column is kept."""
     import twbgen.prepared as prepared
     case = twbgen.load_case(example_path(name))
     model = AeroelasticModel(case, "omega")
     monkeypatch.setattr(prepared, "PROPORTIONAL_RTOL", -1.0)
     full = AeroelasticModel(case, "omega")
     N = model.N
-    assert not full.strips["copies"]
+    assert not full.strips["copies"] and full.strips["gather"] is None
     assert full.strips["T1"].shape[1] == 12 * N * N
     # Jones's two lag fields: G's, S1's and Lam's second-field blocks are copies
     assert model.strips["T1"].shape[1] <= 8 * N * N and len(model.strips["copies"]) >= 3
+    # S1's and Lam's blocks are symmetric: their lower triangles are gathered
+    assert model.strips["T1"].shape[1] < model.strips["gather"].size
     omegas = np.linspace(1.0, 12.0, 41)
     inflows = np.linspace(0.0, 30.0, 41)
     U = np.sqrt(inflows[:, None] ** 2 + (omegas[:, None] * (case.operating.hub_radius + model.z)) ** 2)

@@ -156,7 +156,7 @@ def _distinct_shares(pieces, N):
             kept.append(i)
         else:
             source[i] = found
-    runs, columns, where = [], [], {}        # where: kept block -> (run, sub_row, sub_col)
+    runs, columns, twins, where = [], [], [], {}     # where: kept block -> (run, sub_row, sub_col)
     names = list(dict.fromkeys(name for name, _, _ in blocks))
     for name in names:
         own = [i for i in kept if blocks[i][0] == name]
@@ -165,19 +165,45 @@ def _distinct_shares(pieces, N):
         cells = [(blocks[i][1] // N, blocks[i][2] // N) for i in own]
         for rows, cols, members in _rectangles(cells):
             grid = np.empty((P, len(rows), N, len(cols), N))
+            start = sum(c.shape[1] for c in columns)
+            twin = start + np.arange(grid[0].size).reshape(grid.shape[1:])
             for m in members:
                 r, c = cells[m]
                 grid[:, r - rows.start, :, c - cols.start, :] = T[:, own[m]]
+                if _symmetric(T[:, own[m]], PROPORTIONAL_RTOL):
+                    cell = twin[r - rows.start, :, c - cols.start, :]
+                    cell[np.tril_indices(N, -1)] = cell.T[np.tril_indices(N, -1)]
                 where[own[m]] = (len(runs), (r - rows.start) * N, (c - cols.start) * N)
             runs.append((name, rows.start * N, cols.start * N, len(rows) * N, len(cols) * N))
             columns.append(grid.reshape(P, -1))
+            twins.append(twin.ravel())
     copies = []
     for i, (j, ratio) in source.items():
         name, row, col = blocks[i]
         run, sub_row, sub_col = where[j]
         copies.append((name, row, col, N, N, run, sub_row, sub_col, ratio))
-    return dict(pieces, T1=np.ascontiguousarray(np.concatenate(columns, axis=1)), blocks=runs,
-                copies=_merged_copies(copies, runs))
+    T1, gather = _distinct_columns(np.concatenate(columns, axis=1), np.concatenate(twins))
+    return dict(pieces, T1=T1, gather=gather, blocks=runs, copies=_merged_copies(copies, runs))
+
+
+def _symmetric(block, rtol):
+    """Whether the shares ``block[strip, N, N]`` are symmetric at every strip
+    to ``rtol`` of their largest entry (the products of a trial function
+    and itself with a scalar coefficient: ``Ca``'s and ``Lam``'s diagonal
+    blocks, ``S1``'s, ``G``'s from the phi field)."""
+    return bool(np.abs(block - block.transpose(0, 2, 1)).max() <= rtol * np.abs(block).max())
+
+
+def _distinct_columns(runs, twin):
+    """The columns of ``runs`` that are not another's twin (a symmetric
+    block's lower triangle, the same as its upper one), contiguous, and the
+    gather ``linear = (U @ T1)[:, gather]`` that restores all the runs'
+    columns (None: no twins)."""
+    own = twin == np.arange(twin.size)
+    if own.all():
+        return np.ascontiguousarray(runs), None
+    compact = np.cumsum(own) - 1
+    return np.ascontiguousarray(runs[:, own]), compact[twin]
 
 
 def _merged_copies(copies, runs):
@@ -579,53 +605,55 @@ class AeroelasticModel:
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
-        flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
+        flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._sums_workspace(pieces, k))
         P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
-        MCK, Ga, S210, Lam = self._modal_strip_operators(pieces, flat, P)
-        A = self._stacked_state_matrices(Ms, Gs, Ks, MCK, Ga, S210, Lam)
+        A = self._stacked_state_matrices(Ms, Gs, Ks, *self._modal_strip_operators(pieces, flat, P))
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
 
     def _modal_strip_operators(self, pieces, flat, P):
         """The flat strip operators on the modes ``P[point, v0/phi row, mode]``
-        (:meth:`_reduce`): ``MCK[point, 3]`` = ``P^T X P`` for ``X = Ma, Ca,
-        Ka``, ``Ga = P^T G``, ``S210[point, 3]`` = ``X P`` for ``X = S2, S1,
-        S0`` and ``Lam``.  Few, larger products (a stacked ``matmul`` is one
-        BLAS call per matrix): the right projections of the operators that are
-        adjacent in the flat pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) one
-        product each, then ``P^T`` times ``[Ma P, Ca P, Ka P, G]`` side by side."""
+        (:meth:`_reduce`), arranged as :meth:`_stacked_state_matrices` uses
+        them: ``Ma = P^T Ma P``; ``forces = [-P^T Ka P, -P^T Ca P, P^T G]``
+        (the aerodynamic part of the right-hand side ``[-Kt, -Ct, G]``);
+        ``S210[point, 3]`` = ``X P`` for ``X = S2, S1, S0``; and ``Lam``.
+        Few, larger products (a stacked ``matmul`` is one BLAS call per
+        matrix): the right projections of the operators that are adjacent in
+        the flat pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) one product each,
+        then ``P^T`` times ``[-Ka P, -Ca P, G, Ma P]`` side by side (the signs
+        flipped in that copy: exact)."""
         (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
         k, rows, m = P.shape
         n_lag = pieces["shapes"][3][1]
-        right = np.matmul(flat[:, a0:g0].reshape(k, 3 * rows, rows), P)            # [Ma; Ca; Ka] P
+        right = np.matmul(flat[:, a0:g0].reshape(k, 3 * rows, rows), P).reshape(k, 3, rows, m)   # [Ma; Ca; Ka] P
         S210 = np.matmul(flat[:, s0:s1].reshape(k, -1, rows), P).reshape(k, 3, -1, m)
         sides = np.empty((k, rows, 3 * m + n_lag))
-        sides[:, :, :3 * m].reshape(k, rows, 3, m)[...] = right.reshape(k, 3, rows, m).transpose(0, 2, 1, 3)
-        sides[:, :, 3 * m:] = flat[:, g0:g1].reshape(k, rows, n_lag)
+        np.negative(right[:, 2], out=sides[:, :, :m])
+        np.negative(right[:, 1], out=sides[:, :, m:2 * m])
+        sides[:, :, 2 * m:2 * m + n_lag] = flat[:, g0:g1].reshape(k, rows, n_lag)
+        sides[:, :, 2 * m + n_lag:] = right[:, 0]
         left = np.matmul(P.transpose(0, 2, 1), sides)
-        MCK = left[:, :, :3 * m].reshape(k, m, 3, m).transpose(0, 2, 1, 3)
         Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
-        return MCK, left[:, :, 3 * m:], S210, Lam
+        return left[:, :, 2 * m + n_lag:], left[:, :, :2 * m + n_lag], S210, Lam
 
-    def _stacked_state_matrices(self, Ms, Gs, Ks, MCK, Ga, S210, Lam):
+    def _stacked_state_matrices(self, Ms, Gs, Ks, Ma, forces, S210, Lam):
         """:func:`state_matrix` at every point at once from the modal
-        structure and strip operators (:meth:`_modal_strip_operators`): one
-        stacked inverse of ``Mt = Ms + Ma``, and the lag rows with the
-        block diagonal ``I (x) Gram^-1`` as one product per point."""
+        structure and strip operators (:meth:`_modal_strip_operators`;
+        ``forces`` is overwritten): one stacked inverse of ``Mt = Ms + Ma``,
+        and the lag rows with the block diagonal ``I (x) Gram^-1`` as one
+        product per point."""
         k, n = Ms.shape[0], Ms.shape[1]
         nl = Lam.shape[1]
         A = np.zeros((k, 2 * n + nl, 2 * n + nl))
         A[:, :n, n:2 * n] = np.eye(n)
-        rhs = np.empty((k, n, 2 * n + nl))
-        np.negative(Ks + MCK[:, 2], out=rhs[:, :, :n])
-        np.negative(Gs + MCK[:, 1], out=rhs[:, :, n:2 * n])
-        rhs[:, :, 2 * n:] = Ga
+        forces[:, :, :n] -= Ks                  # [-Kt, -Ct, G]
+        forces[:, :, n:2 * n] -= Gs
         # Mt = I + Ma on M-orthonormal modes: well conditioned (the air's
         # apparent mass is small beside the structure's), so its inverse times
         # the right-hand side is the solve to round-off, at half the cost of
         # the stacked LAPACK solve with 2n + nl right-hand sides
-        np.matmul(np.linalg.inv(Ms + MCK[:, 0]), rhs, out=A[:, n:2 * n])
+        np.matmul(np.linalg.inv(Ms + Ma), forces, out=A[:, n:2 * n])
         if nl:
             # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
             rest = np.matmul(S210[:, 0], A[:, n:2 * n])
@@ -635,15 +663,43 @@ class AeroelasticModel:
             np.matmul(self._lag_gram_inverse(nl), rest, out=A[:, 2 * n:])
         return A
 
-    def _flat_buffer(self, k, size):
-        """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
-        calls (nothing it holds outlives the call; it is overwritten).  One
-        per model: a model is not for concurrent use by several threads
-        (each sweep, and each point of ``twbgen sweep``, builds its own)."""
-        buf = self._flat
-        if buf is None or buf.shape[1] != size or buf.shape[0] < k:
-            buf = self._flat = np.empty((max(k, 1), size))
-        return buf[:k]
+    def _sums_workspace(self, pieces, k):
+        """:meth:`_new_workspace` for :meth:`_strip_sums` at ``k`` points,
+        reused between calls of :meth:`_rotating_states` (nothing they hold
+        outlives a call; they are overwritten): the flat sums, the U-linear
+        product ``U @ T1`` and the adds of :meth:`_linear_adds` bound to them
+        as views (a single point's sums are a few small adds: binding their
+        views once saves more than the adds cost).  Per model, for the last
+        few numbers of points (a sweep's grid and its refinement's single
+        points); a model is not for concurrent use by several threads (each
+        sweep, and each point of ``twbgen sweep``, builds its own)."""
+        spaces = self._flat = {} if self._flat is None else self._flat
+        space = spaces.pop(k, None)
+        if space is None:
+            space = self._new_workspace(pieces, k)
+            while len(spaces) >= 4:
+                spaces.pop(next(iter(spaces)))
+        spaces[k] = space           # the most recently used last
+        return space
+
+    def _new_workspace(self, pieces, k):
+        """``(flat, distinct, linear, adds)`` at ``k`` points: the flat sums,
+        ``U @ T1`` (None without twin columns, :func:`_distinct_columns`),
+        all the runs' columns, and the adds bound to them."""
+        gather = pieces["gather"]
+        flat = np.empty((k, pieces["T0"].size))
+        distinct = None if gather is None else np.empty((k, pieces["T1"].shape[1]))
+        linear = np.empty((k, pieces["T1"].shape[1] if gather is None else gather.size))
+        return flat, distinct, linear, self._bound_adds(pieces, flat, linear)
+
+    def _bound_adds(self, pieces, flat, linear):
+        """:meth:`_linear_adds` on the arrays ``flat`` and ``linear``:
+        ``(target view, source view, ratio, buffer for ratio * source or None)``."""
+        bound = []
+        for target, source, ratio in self._linear_adds(pieces):
+            part = source(linear)
+            bound.append((target(flat), part, ratio, None if ratio == 1.0 else np.empty(part.shape)))
+        return bound
 
     def _lag_gram_inverse(self, nl):
         """``I (x) Gram^-1`` of the lag fields (one Gram matrix of the trial
@@ -654,21 +710,27 @@ class AeroelasticModel:
             self._gram_inv = np.kron(np.eye(nl // self.N), gram_inv)
         return self._gram_inv
 
-    def _strip_sums(self, pieces, omegas, inflows, U, out=None):
+    def _strip_sums(self, pieces, omegas, inflows, U, workspace=None):
         """The flat operators ``[point, entry]`` of :meth:`_strip_polynomials`
         at rotor speeds ``omegas``, inflows ``inflows`` and strip speeds
         ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``, the
-        U-linear part from the distinct blocks (:func:`_distinct_shares`)."""
+        U-linear part from the distinct blocks (:func:`_distinct_shares`);
+        in new arrays, or in ``workspace`` (:meth:`_sums_workspace`)."""
         k = len(omegas)
-        flat = np.empty((k, pieces["T0"].size)) if out is None else out
+        flat, distinct, linear, adds = self._new_workspace(pieces, k) if workspace is None else workspace
         flat[:] = pieces["T0"]
         in2, om2 = (np.asarray(inflows, dtype=float) ** 2)[:, None], (np.asarray(omegas, dtype=float) ** 2)[:, None]
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
-        linear = U @ pieces["T1"]
-        for target, source, ratio in self._linear_adds(pieces):
-            part = source(linear)
-            target(flat)[...] += part if ratio == 1.0 else ratio * part
+        if distinct is None:
+            np.matmul(U, pieces["T1"], out=linear)
+        else:       # the distinct columns, then their twins
+            np.take(np.matmul(U, pieces["T1"], out=distinct), pieces["gather"], axis=1, out=linear)
+        for target, part, ratio, scaled in adds:
+            if scaled is None:
+                target += part
+            else:
+                target += np.multiply(part, ratio, out=scaled)
         return flat
 
     def _linear_adds(self, pieces):
