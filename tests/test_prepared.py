@@ -225,30 +225,26 @@ def test_state_size_is_the_matrices(name, vary):
     assert AeroelasticModel(case_from_dict(TABLE_4_12), "mach").state_size() is None
 
 
+
 @pytest.mark.parametrize("name", ["nrel5mw_flutter", "table_4_8_blade_m75"])
-def test_distinct_strip_shares_reproduce_all_blocks(name, monkeypatch):
-    """The U-linear strip shares with only the distinct blocks (the rest
-    copies at a constant ratio, :func:`twbgen.prepared._distinct_shares`)
-    and of symmetric blocks only the upper triangles give the sums of all
-    blocks to round-off, for many points and for one; with the tests
-    disabled every block and column is kept."""
-    import twbgen.prepared as prepared
+def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
+    """The sums in a model's reused buffers and bound views (per number of
+    points, :meth:`AeroelasticModel._sums_workspace`) equal those in new
+    arrays bit for bit, whatever was summed in them before; and the states
+    of a grid, of single points between grids and of a grid again are the
+    same."""
     case = twbgen.load_case(example_path(name))
     model = AeroelasticModel(case, "omega")
-    monkeypatch.setattr(prepared, "PROPORTIONAL_RTOL", -1.0)
-    full = AeroelasticModel(case, "omega")
-    N = model.N
-    assert not full.strips["copies"] and full.strips["gather"] is None
-    assert full.strips["T1"].shape[1] == 12 * N * N
-    # Jones's two lag fields: G's, S1's and Lam's second-field blocks are copies
-    assert model.strips["T1"].shape[1] <= 8 * N * N and len(model.strips["copies"]) >= 3
-    # S1's and Lam's blocks are symmetric: their lower triangles are gathered
-    assert model.strips["T1"].shape[1] < model.strips["gather"].size
+    pieces = model.strips
     omegas = np.linspace(1.0, 12.0, 41)
     inflows = np.linspace(0.0, 30.0, 41)
     U = np.sqrt(inflows[:, None] ** 2 + (omegas[:, None] * (case.operating.hub_radius + model.z)) ** 2)
-    got = model._strip_sums(model.strips, omegas, inflows, U)
-    ref = full._strip_sums(full.strips, omegas, inflows, U)
-    assert np.abs(got - ref).max() <= 1e-14 * np.abs(ref).max()
-    one = model._strip_sums(model.strips, omegas[:1], inflows[:1], U[:1])
-    assert np.abs(one - ref[:1]).max() <= 1e-14 * np.abs(ref).max()
+    for k in (41, 1, 3, 41, 1):
+        fresh = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k])
+        reused = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k], model._sums_workspace(pieces, k))
+        assert np.array_equal(fresh, reused)
+    values = np.linspace(1.0, 12.0, 41)
+    grid = model.state_matrices(values)
+    single = model.state_matrices(values[7:8])
+    assert np.array_equal(model.state_matrices(values), grid)
+    assert np.array_equal(model.state_matrices(values[7:8]), single)

@@ -89,147 +89,6 @@ def _rest_and_spun(case):
     return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
-# Relative tolerance (of a block's largest entry) below which one U-linear
-# block of the strip shares counts as a constant multiple of another.
-PROPORTIONAL_RTOL = 1e-13
-
-
-def _proportional_source(T, i, kept, rtol):
-    """``(j, ratio)`` if block ``i`` of the shares ``T[strip, block, N, N]``
-    is ``ratio`` times the kept block ``j`` at every strip (least-squares
-    ratio, residual at most ``rtol`` of block ``i``'s largest entry), else None."""
-    b = T[:, i]
-    scale = np.abs(b).max()
-    for j in kept:
-        a = T[:, j]
-        aa = float(np.vdot(a, a))
-        if aa == 0.0:
-            continue
-        ratio = float(np.vdot(a, b)) / aa
-        if np.abs(b - ratio * a).max() <= rtol * scale:
-            return j, ratio
-    return None
-
-
-def _rectangles(cells):
-    """``cells`` ``[(block row, block column)]`` as rectangles ``(rows, cols,
-    members)``: all of them as one if they fill a contiguous grid row by row
-    (the order of ``pieces["blocks"]``), else one per cell."""
-    rows = sorted({r for r, _ in cells})
-    cols = sorted({c for _, c in cells})
-    if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
-            and cols == list(range(cols[0], cols[-1] + 1)):
-        return [(range(rows[0], rows[-1] + 1), range(cols[0], cols[-1] + 1), list(range(len(cells))))]
-    return [(range(r, r + 1), range(c, c + 1), [n]) for n, (r, c) in enumerate(cells)]
-
-
-def _distinct_shares(pieces, N):
-    """The strip pieces of :meth:`AeroelasticModel._strip_polynomials` with
-    only the distinct U-linear blocks in ``T1`` (the per-point GEMM ``U @ T1``
-    and its memory traffic are the largest part of a sweep point's sums).
-
-    Why blocks repeat: Jones's two-term Wagner approximation gives the two lag
-    fields the same source (the downwash: ``S1``'s blocks of both fields are
-    equal), loads on the structure in the ratio ``A2 b2 : A1 b1`` (``G``'s
-    column blocks, 0.335 / 0.165) and decay rates ``b2 : b1`` (``Lam``'s
-    diagonal blocks, 0.3 / 0.0455); and where the v0 and phi trial functions
-    are the same (a blade of one basis) even blocks of different operators are
-    the same outer product at every strip, times constant coefficients.
-    Every block is tested (:func:`_proportional_source`, tolerance
-    :data:`PROPORTIONAL_RTOL`), so a case without this structure keeps all
-    its blocks.
-
-    In the result ``T1``'s columns are runs, ``pieces["blocks"]`` one
-    ``(operator, row, col, h, w)`` per run: the run is the row-major ``h x w``
-    part of the operator at ``row, col`` (an operator's kept blocks that fill
-    a grid form one run, so a full operator is one contiguous add), and
-    ``pieces["copies"]`` the proportional blocks, ``(operator, row, col, h, w,
-    run, sub_row, sub_col, ratio)``: ``ratio`` times the run's ``h x w`` part
-    at ``sub_row, sub_col``."""
-    T1, blocks = pieces["T1"], pieces["blocks"]
-    P = T1.shape[0]
-    T = T1.reshape(P, len(blocks), N, N)
-    kept, source = [], {}
-    for i in range(len(blocks)):
-        found = _proportional_source(T, i, kept, PROPORTIONAL_RTOL)
-        if found is None:
-            kept.append(i)
-        else:
-            source[i] = found
-    runs, columns, twins, where = [], [], [], {}     # where: kept block -> (run, sub_row, sub_col)
-    names = list(dict.fromkeys(name for name, _, _ in blocks))
-    for name in names:
-        own = [i for i in kept if blocks[i][0] == name]
-        if not own:
-            continue
-        cells = [(blocks[i][1] // N, blocks[i][2] // N) for i in own]
-        for rows, cols, members in _rectangles(cells):
-            grid = np.empty((P, len(rows), N, len(cols), N))
-            start = sum(c.shape[1] for c in columns)
-            twin = start + np.arange(grid[0].size).reshape(grid.shape[1:])
-            for m in members:
-                r, c = cells[m]
-                grid[:, r - rows.start, :, c - cols.start, :] = T[:, own[m]]
-                if _symmetric(T[:, own[m]], PROPORTIONAL_RTOL):
-                    cell = twin[r - rows.start, :, c - cols.start, :]
-                    cell[np.tril_indices(N, -1)] = cell.T[np.tril_indices(N, -1)]
-                where[own[m]] = (len(runs), (r - rows.start) * N, (c - cols.start) * N)
-            runs.append((name, rows.start * N, cols.start * N, len(rows) * N, len(cols) * N))
-            columns.append(grid.reshape(P, -1))
-            twins.append(twin.ravel())
-    copies = []
-    for i, (j, ratio) in source.items():
-        name, row, col = blocks[i]
-        run, sub_row, sub_col = where[j]
-        copies.append((name, row, col, N, N, run, sub_row, sub_col, ratio))
-    T1, gather = _distinct_columns(np.concatenate(columns, axis=1), np.concatenate(twins))
-    return dict(pieces, T1=T1, gather=gather, blocks=runs, copies=_merged_copies(copies, runs))
-
-
-def _symmetric(block, rtol):
-    """Whether the shares ``block[strip, N, N]`` are symmetric at every strip
-    to ``rtol`` of their largest entry (the products of a trial function
-    and itself with a scalar coefficient: ``Ca``'s and ``Lam``'s diagonal
-    blocks, ``S1``'s, ``G``'s from the phi field)."""
-    return bool(np.abs(block - block.transpose(0, 2, 1)).max() <= rtol * np.abs(block).max())
-
-
-def _distinct_columns(runs, twin):
-    """The columns of ``runs`` that are not another's twin (a symmetric
-    block's lower triangle, the same as its upper one), contiguous, and the
-    gather ``linear = (U @ T1)[:, gather]`` that restores all the runs'
-    columns (None: no twins)."""
-    own = twin == np.arange(twin.size)
-    if own.all():
-        return np.ascontiguousarray(runs), None
-    compact = np.cumsum(own) - 1
-    return np.ascontiguousarray(runs[:, own]), compact[twin]
-
-
-def _merged_copies(copies, runs):
-    """The copies of :func:`_distinct_shares` with those of one operator that
-    take one whole run at one ratio (to round-off: within
-    :data:`PROPORTIONAL_RTOL` of each other) in the run's arrangement merged
-    into one (``G``'s second column of blocks from its first: one add)."""
-    merged, done = [], set()
-    for n, (name, row, col, h, w, run, sub_row, sub_col, ratio) in enumerate(copies):
-        if n in done:
-            continue
-        _, _, _, rh, rw = runs[run]
-        group = [m for m, c in enumerate(copies) if c[0] == name and c[5] == run and m not in done
-                 and abs(c[8] - ratio) <= PROPORTIONAL_RTOL * abs(ratio)
-                 and (c[1] - row, c[2] - col) == (c[6] - sub_row, c[7] - sub_col)]
-        cells = {(copies[m][6], copies[m][7]) for m in group}
-        whole = {(a, b) for a in range(0, rh, h) for b in range(0, rw, w)}
-        if (sub_row, sub_col) == (0, 0) and cells == whole and len(group) > 1:
-            done.update(group)
-            merged.append((name, row, col, rh, rw, run, 0, 0, ratio))
-        else:
-            done.add(n)
-            merged.append(copies[n])
-    return merged
-
-
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -391,8 +250,8 @@ class AeroelasticModel:
         ops = np.searchsorted(starts, firsts, side="right") - 1
         rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
         blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
-        return _distinct_shares({"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
-                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}, N)
+        return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
+                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
@@ -605,62 +464,61 @@ class AeroelasticModel:
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
-        flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._sums_workspace(pieces, k))
+        workspace = self._sums_workspace(pieces, k)
+        self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, workspace)
         P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
-        A = self._stacked_state_matrices(Ms, Gs, Ks, *self._modal_strip_operators(pieces, flat, P))
+        A = self._stacked_state_matrices(Ms, Gs, Ks, *self._modal_strip_operators(workspace[3], P))
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
 
-    def _modal_strip_operators(self, pieces, flat, P):
-        """The flat strip operators on the modes ``P[point, v0/phi row, mode]``
-        (:meth:`_reduce`), arranged as :meth:`_stacked_state_matrices` uses
-        them: ``Ma = P^T Ma P``; ``forces = [-P^T Ka P, -P^T Ca P, P^T G]``
-        (the aerodynamic part of the right-hand side ``[-Kt, -Ct, G]``);
-        ``S210[point, 3]`` = ``X P`` for ``X = S2, S1, S0``; and ``Lam``.
-        Few, larger products (a stacked ``matmul`` is one BLAS call per
-        matrix): the right projections of the operators that are adjacent in
-        the flat pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) one product each,
-        then ``P^T`` times ``[-Ka P, -Ca P, G, Ma P]`` side by side (the signs
-        flipped in that copy: exact)."""
-        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
+    def _modal_strip_operators(self, ops, P):
+        """The strip operators ``ops[name][point]`` (views of the flat sums,
+        :meth:`_new_workspace`) on the modes ``P[point, v0/phi row, mode]``
+        (:meth:`_reduce`), laid out as :meth:`_stacked_state_matrices` uses
+        them: ``KCM = P^T [Ka P, Ca P, Ma P]`` (the right projections written
+        side by side, so that one left product per point does the three),
+        ``Ga = P^T G``, ``S2 P``, and ``lag = [S0 P, S1 P, -Lam]`` (the lag
+        rows' constant part, written in place: the strided adds into the lag
+        rows' product cost more than the products).  The same products,
+        matrix by matrix, as :meth:`_reduce`'s."""
         k, rows, m = P.shape
-        n_lag = pieces["shapes"][3][1]
-        right = np.matmul(flat[:, a0:g0].reshape(k, 3 * rows, rows), P).reshape(k, 3, rows, m)   # [Ma; Ca; Ka] P
-        S210 = np.matmul(flat[:, s0:s1].reshape(k, -1, rows), P).reshape(k, 3, -1, m)
-        sides = np.empty((k, rows, 3 * m + n_lag))
-        np.negative(right[:, 2], out=sides[:, :, :m])
-        np.negative(right[:, 1], out=sides[:, :, m:2 * m])
-        sides[:, :, 2 * m:2 * m + n_lag] = flat[:, g0:g1].reshape(k, rows, n_lag)
-        sides[:, :, 2 * m + n_lag:] = right[:, 0]
-        left = np.matmul(P.transpose(0, 2, 1), sides)
-        Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
-        return left[:, :, 2 * m + n_lag:], left[:, :, :2 * m + n_lag], S210, Lam
+        nl = ops["Lam"].shape[1]
+        right = np.empty((k, rows, 3 * m))
+        for j, name in enumerate(("Ka", "Ca", "Ma")):
+            np.matmul(ops[name], P, out=right[:, :, j * m:(j + 1) * m])
+        PT = P.transpose(0, 2, 1)
+        lag = np.empty((k, nl, 2 * m + nl))
+        np.matmul(ops["S0"], P, out=lag[:, :, :m])
+        np.matmul(ops["S1"], P, out=lag[:, :, m:2 * m])
+        np.negative(ops["Lam"], out=lag[:, :, 2 * m:])
+        return np.matmul(PT, right), np.matmul(PT, ops["G"]), np.matmul(ops["S2"], P), lag
 
-    def _stacked_state_matrices(self, Ms, Gs, Ks, Ma, forces, S210, Lam):
+    def _stacked_state_matrices(self, Ms, Gs, Ks, KCM, Ga, S2P, lag):
         """:func:`state_matrix` at every point at once from the modal
-        structure and strip operators (:meth:`_modal_strip_operators`;
-        ``forces`` is overwritten): one stacked inverse of ``Mt = Ms + Ma``,
-        and the lag rows with the block diagonal ``I (x) Gram^-1`` as one
-        product per point."""
+        structure and the strip operators of :meth:`_modal_strip_operators`
+        (``lag`` is overwritten).
+
+        ``Mt = Ms + Ma`` is inverted (a stacked 8 x 8 ``inv``) and multiplied
+        instead of a stacked ``solve`` with its ``2n + nl`` right-hand sides
+        (about half the time: the gufunc's per-matrix copies and pivoting of
+        the right-hand sides are the cost at this size).  On M-orthonormal
+        modes ``Mt = I + Ma`` is well conditioned (the air's apparent mass
+        is small beside the structure's), so the two agree to round-off."""
         k, n = Ms.shape[0], Ms.shape[1]
-        nl = Lam.shape[1]
+        nl, N = lag.shape[1], self.N
         A = np.zeros((k, 2 * n + nl, 2 * n + nl))
         A[:, :n, n:2 * n] = np.eye(n)
-        forces[:, :, :n] -= Ks                  # [-Kt, -Ct, G]
-        forces[:, :, n:2 * n] -= Gs
-        # Mt = I + Ma on M-orthonormal modes: well conditioned (the air's
-        # apparent mass is small beside the structure's), so its inverse times
-        # the right-hand side is the solve to round-off, at half the cost of
-        # the stacked LAPACK solve with 2n + nl right-hand sides
-        np.matmul(np.linalg.inv(Ms + Ma), forces, out=A[:, n:2 * n])
+        rhs = np.empty((k, n, 2 * n + nl))
+        np.negative(Ks + KCM[:, :, :n], out=rhs[:, :, :n])
+        np.negative(Gs + KCM[:, :, n:2 * n], out=rhs[:, :, n:2 * n])
+        rhs[:, :, 2 * n:] = Ga
+        np.matmul(np.linalg.inv(Ms + KCM[:, :, 2 * n:]), rhs, out=A[:, n:2 * n])
         if nl:
-            # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
-            rest = np.matmul(S210[:, 0], A[:, n:2 * n])
-            rest[:, :, :n] += S210[:, 2]
-            rest[:, :, n:2 * n] += S210[:, 1]
-            rest[:, :, 2 * n:] -= Lam
-            np.matmul(self._lag_gram_inverse(nl), rest, out=A[:, 2 * n:])
+            lag += np.matmul(S2P, A[:, n:2 * n])          # [S0, S1, -Lam] + S2 A_q'
+            # Gram^-1 field by field (12 x 12: the Kronecker product I (x)
+            # Gram^-1 as one 24 x 24 product per point was measured slower)
+            A[:, 2 * n:] = np.matmul(self._gram_inverse(), lag.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
         return A
 
     def _sums_workspace(self, pieces, k):
@@ -683,81 +541,72 @@ class AeroelasticModel:
         return space
 
     def _new_workspace(self, pieces, k):
-        """``(flat, distinct, linear, adds)`` at ``k`` points: the flat sums,
-        ``U @ T1`` (None without twin columns, :func:`_distinct_columns`),
-        all the runs' columns, and the adds bound to them."""
-        gather = pieces["gather"]
-        flat = np.empty((k, pieces["T0"].size))
-        distinct = None if gather is None else np.empty((k, pieces["T1"].shape[1]))
-        linear = np.empty((k, pieces["T1"].shape[1] if gather is None else gather.size))
-        return flat, distinct, linear, self._bound_adds(pieces, flat, linear)
+        """``(flat, linear, adds, ops)`` at ``k`` points: the flat sums, the
+        U-linear product ``U @ T1``, the adds of :meth:`_linear_adds` as
+        ``(target, source)`` views of them (the same element-wise additions)
+        and the operators as ``[point, rows, cols]`` views of the sums."""
+        flat, linear = np.empty((k, pieces["T0"].size)), np.empty((k, pieces["T1"].shape[1]))
+        N, adds = self.N, []
+        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
+            target = flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :]
+            source = linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N)
+            adds.append((target, source.transpose(0, 1, 3, 2, 4)))
+        ops = {name: flat[:, a:b].reshape((k,) + tuple(shape))
+               for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
+        return flat, linear, adds, ops
 
-    def _bound_adds(self, pieces, flat, linear):
-        """:meth:`_linear_adds` on the arrays ``flat`` and ``linear``:
-        ``(target view, source view, ratio, buffer for ratio * source or None)``."""
-        bound = []
-        for target, source, ratio in self._linear_adds(pieces):
-            part = source(linear)
-            bound.append((target(flat), part, ratio, None if ratio == 1.0 else np.empty(part.shape)))
-        return bound
-
-    def _lag_gram_inverse(self, nl):
-        """``I (x) Gram^-1`` of the lag fields (one Gram matrix of the trial
-        functions per field, the same for all; built at first use)."""
+    def _gram_inverse(self):
+        """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
         if self._gram_inv is None:
-            E = self._gram_E(self.strips["template"])
-            gram_inv = np.linalg.inv(E[:self.N, :self.N])
-            self._gram_inv = np.kron(np.eye(nl // self.N), gram_inv)
+            self._gram_inv = np.linalg.inv(self._gram_E(self.strips["template"])[:self.N, :self.N])
         return self._gram_inv
 
     def _strip_sums(self, pieces, omegas, inflows, U, workspace=None):
         """The flat operators ``[point, entry]`` of :meth:`_strip_polynomials`
         at rotor speeds ``omegas``, inflows ``inflows`` and strip speeds
-        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``, the
-        U-linear part from the distinct blocks (:func:`_distinct_shares`);
-        in new arrays, or in ``workspace`` (:meth:`_sums_workspace`)."""
+        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``, in new
+        arrays or in ``workspace`` (:meth:`_sums_workspace`)."""
         k = len(omegas)
-        flat, distinct, linear, adds = self._new_workspace(pieces, k) if workspace is None else workspace
+        flat, linear, adds, _ = self._new_workspace(pieces, k) if workspace is None else workspace
         flat[:] = pieces["T0"]
         in2, om2 = (np.asarray(inflows, dtype=float) ** 2)[:, None], (np.asarray(omegas, dtype=float) ** 2)[:, None]
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
-        if distinct is None:
-            np.matmul(U, pieces["T1"], out=linear)
-        else:       # the distinct columns, then their twins
-            np.take(np.matmul(U, pieces["T1"], out=distinct), pieces["gather"], axis=1, out=linear)
-        for target, part, ratio, scaled in adds:
-            if scaled is None:
-                target += part
-            else:
-                target += np.multiply(part, ratio, out=scaled)
+        np.matmul(U, pieces["T1"], out=linear)
+        for target, source in adds:
+            target += source
         return flat
 
     def _linear_adds(self, pieces):
-        """Where :meth:`_strip_sums` adds the U-linear runs and copies of
-        :func:`_distinct_shares`: ``(target, source, ratio)``, ``target(flat)``
-        the operator's part as a ``[point, h, w]`` view of the flat sums,
-        ``source(linear)`` the run's part as a view of ``U @ T1``; built at
-        first use."""
+        """Where :meth:`_strip_sums` adds the U-linear blocks (``pieces["blocks"]``,
+        the N x N runs of ``T1``'s columns): per operator, a grid of block
+        rows and columns that its consecutive blocks fill row by row is one
+        add (``(start, stop)`` of the operator in the flat pieces, its shape
+        as ``(block rows, N, block columns, N)``, the grid's row and column
+        slices, ``T1``'s columns), other blocks one add each.  The same
+        element-wise additions as one add per block; built at first use."""
         if self._adds is None:
+            N, adds, i = self.N, [], 0
             spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
-            starts = np.cumsum([0] + [h * w for _, _, _, h, w in pieces["blocks"]]).tolist()
-
-            def view(a, b, shape, row, col, h, w):
-                return lambda x: x[:, a:b].reshape((x.shape[0],) + tuple(shape))[:, row:row + h, col:col + w]
-
-            def target(name, row, col, h, w):
+            blocks = pieces["blocks"]
+            while i < len(blocks):
+                name = blocks[i][0]
+                j = i
+                while j < len(blocks) and blocks[j][0] == name:
+                    j += 1
+                cells = [(row // N, col // N) for _, row, col in blocks[i:j]]
+                rows = sorted({r for r, _ in cells})
+                cols = sorted({c for _, c in cells})
                 a, b, shape = spans[name]
-                return view(a, b, shape, row, col, h, w)
-
-            def run_part(run, sub_row, sub_col, h, w):
-                _, _, _, rh, rw = pieces["blocks"][run]
-                return view(starts[run], starts[run + 1], (rh, rw), sub_row, sub_col, h, w)
-
-            adds = [(target(name, row, col, h, w), run_part(n, 0, 0, h, w), 1.0)
-                    for n, (name, row, col, h, w) in enumerate(pieces["blocks"])]
-            adds += [(target(name, row, col, h, w), run_part(run, sub_row, sub_col, h, w), ratio)
-                     for name, row, col, h, w, run, sub_row, sub_col, ratio in pieces["copies"]]
+                grid = (shape[0] // N, N, shape[1] // N, N)
+                if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
+                        and cols == list(range(cols[0], cols[-1] + 1)):
+                    adds.append(((a, b), grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
+                                 slice(i * N * N, j * N * N)))
+                else:
+                    adds.extend(((a, b), grid, (slice(r, r + 1), slice(c, c + 1)),
+                                 slice((i + n) * N * N, (i + n + 1) * N * N)) for n, (r, c) in enumerate(cells))
+                i = j
             self._adds = adds
         return self._adds
 
