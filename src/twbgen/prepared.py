@@ -433,13 +433,14 @@ class AeroelasticModel:
         pieces (whose lag mass is block diagonal by construction): the
         operations of :meth:`_strip_operators`, :meth:`_reduce` and
         :func:`state_matrix` on the modes of :meth:`_rotating_modes`, all
-        points at once (stacked ``eigh``, ``matmul`` and ``solve``, the same
+        points at once (stacked ``eigh``, ``matmul`` and ``inv``, the same
         per-point LAPACK/BLAS calls as for one point; the strip speeds of
         all points in one matrix product, whose rows may differ from a
         single point's by round-off: BLAS forwards a one-row product to its
-        matrix-vector kernel).  The operators that are adjacent in the flat
-        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) are projected as one stack
-        each: the same products, matrix by matrix, as one call each.
+        matrix-vector kernel); the sums in buffers kept per number of points
+        (:meth:`_sums_workspace`), the projections by
+        :meth:`_modal_strip_operators`, the solve by
+        :meth:`_stacked_state_matrices`.
 
         The modes are M-orthonormal and ``K``-orthogonal, so the projected
         structure is ``Ms = I`` and ``Ks = diag(omega^2)`` (the eigenvalues
@@ -499,12 +500,13 @@ class AeroelasticModel:
         structure and the strip operators of :meth:`_modal_strip_operators`
         (``lag`` is overwritten).
 
-        ``Mt = Ms + Ma`` is inverted (a stacked 8 x 8 ``inv``) and multiplied
-        instead of a stacked ``solve`` with its ``2n + nl`` right-hand sides
-        (about half the time: the gufunc's per-matrix copies and pivoting of
-        the right-hand sides are the cost at this size).  On M-orthonormal
-        modes ``Mt = I + Ma`` is well conditioned (the air's apparent mass
-        is small beside the structure's), so the two agree to round-off."""
+        ``Mt = Ms + Ma`` is inverted (a stacked ``n x n`` ``inv``) and
+        multiplied instead of a stacked ``solve`` with its ``2n + nl``
+        right-hand sides (measured about half the time for 41 points of
+        8 modes).  On mass-normalised modes ``Mt = I + Ma`` is well
+        conditioned -- the air's apparent mass is small beside the
+        structure's: ``cond(Mt) <= 1.06`` along the NREL 5-MW sweeps, 1.01 on
+        the Table 4-8 blade -- so the two agree to round-off."""
         k, n = Ms.shape[0], Ms.shape[1]
         nl, N = lag.shape[1], self.N
         A = np.zeros((k, 2 * n + nl, 2 * n + nl))
