@@ -223,3 +223,28 @@ def test_state_size_is_the_matrices(name, vary):
     values = {"speed": [40.0, 90.0], "omega": [1.0, 2.0], "inflow": [5.0, 9.0]}[vary]
     assert model.state_size() == model.state_matrices(values).shape[1]
     assert AeroelasticModel(case_from_dict(TABLE_4_12), "mach").state_size() is None
+
+
+
+@pytest.mark.parametrize("name", ["nrel5mw_flutter", "table_4_8_blade_m75"])
+def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
+    """The sums in a model's reused buffers and bound views (per number of
+    points, :meth:`AeroelasticModel._sums_workspace`) equal those in new
+    arrays bit for bit, whatever was summed in them before; and the states
+    of a grid, of single points between grids and of a grid again are the
+    same."""
+    case = twbgen.load_case(example_path(name))
+    model = AeroelasticModel(case, "omega")
+    pieces = model.strips
+    omegas = np.linspace(1.0, 12.0, 41)
+    inflows = np.linspace(0.0, 30.0, 41)
+    U = np.sqrt(inflows[:, None] ** 2 + (omegas[:, None] * (case.operating.hub_radius + model.z)) ** 2)
+    for k in (41, 1, 3, 41, 1):
+        fresh = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k])
+        reused = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k], model._sums_workspace(pieces, k))
+        assert np.array_equal(fresh, reused)
+    values = np.linspace(1.0, 12.0, 41)
+    grid = model.state_matrices(values)
+    single = model.state_matrices(values[7:8])
+    assert np.array_equal(model.state_matrices(values), grid)
+    assert np.array_equal(model.state_matrices(values[7:8]), single)

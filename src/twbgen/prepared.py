@@ -433,13 +433,14 @@ class AeroelasticModel:
         pieces (whose lag mass is block diagonal by construction): the
         operations of :meth:`_strip_operators`, :meth:`_reduce` and
         :func:`state_matrix` on the modes of :meth:`_rotating_modes`, all
-        points at once (stacked ``eigh``, ``matmul`` and ``solve``, the same
+        points at once (stacked ``eigh``, ``matmul`` and ``inv``, the same
         per-point LAPACK/BLAS calls as for one point; the strip speeds of
         all points in one matrix product, whose rows may differ from a
         single point's by round-off: BLAS forwards a one-row product to its
-        matrix-vector kernel).  The operators that are adjacent in the flat
-        pieces (``Ma, Ca, Ka``; ``S2, S1, S0``) are projected as one stack
-        each: the same products, matrix by matrix, as one call each.
+        matrix-vector kernel); the sums in buffers kept per number of points
+        (:meth:`_sums_workspace`), the projections by
+        :meth:`_modal_strip_operators`, the solve by
+        :meth:`_stacked_state_matrices`.
 
         The modes are M-orthonormal and ``K``-orthogonal, so the projected
         structure is ``Ms = I`` and ``Ks = diag(omega^2)`` (the eigenvalues
@@ -464,69 +465,118 @@ class AeroelasticModel:
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
-        flat = self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, self._flat_buffer(k, pieces["T0"].size))
-        (a0, _, _), _, _, (g0, g1, _), (s0, _, _), _, (_, s1, _), (l0, l1, lam_shape) = self._strip_slices(pieces)
-        n_ops = pieces["shapes"][0]
+        workspace = self._sums_workspace(pieces, k)
+        self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, workspace)
         P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
-        PT = P.transpose(0, 2, 1)
-        # Ma, Ca, Ka (adjacent in the flat pieces) and S2, S1, S0 projected
-        # as one stack each
-        MCK = np.matmul(np.matmul(PT[:, None], flat[:, a0:g0].reshape((k, 3) + n_ops)), P[:, None])
-        S210 = np.matmul(flat[:, s0:s1].reshape((k, 3) + pieces["shapes"][4]), P[:, None])
-        Ga = np.matmul(PT, flat[:, g0:g1].reshape((k,) + pieces["shapes"][3]))
-        Lam = flat[:, l0:l1].reshape((k,) + lam_shape)
-        # state_matrix, stacked
-        n, nl, N = P.shape[2], Lam.shape[1], self.N
-        E = self._gram_E(pieces["template"])
-        A = np.zeros((k, 2 * n + nl, 2 * n + nl), dtype=np.result_type(MCK, E))
-        A[:, :n, n:2 * n] = np.eye(n)
-        rhs = np.empty((k, n, 2 * n + nl))
-        np.negative(Ks + MCK[:, 2], out=rhs[:, :, :n])
-        np.negative(Gs + MCK[:, 1], out=rhs[:, :, n:2 * n])
-        rhs[:, :, 2 * n:] = Ga
-        A[:, n:2 * n] = np.linalg.solve(Ms + MCK[:, 0], rhs)
-        if nl:
-            # [S0, S1, -Lam] + S2 A_q', added into the product (the same sums)
-            rest = np.matmul(S210[:, 0], A[:, n:2 * n])
-            rest[:, :, :n] += S210[:, 2]
-            rest[:, :, n:2 * n] += S210[:, 1]
-            rest[:, :, 2 * n:] -= Lam
-            A[:, 2 * n:] = np.matmul(self._gram_inverse(E), rest.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
+        A = self._stacked_state_matrices(Ms, Gs, Ks, *self._modal_strip_operators(workspace[3], P))
         if not np.all(np.isfinite(A)):
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
 
-    def _flat_buffer(self, k, size):
-        """A ``(k, size)`` array for :meth:`_rotating_states`, reused between
-        calls (nothing it holds outlives the call; it is overwritten).  One
-        per model: a model is not for concurrent use by several threads
-        (each sweep, and each point of ``twbgen sweep``, builds its own)."""
-        buf = self._flat
-        if buf is None or buf.shape[1] != size or buf.shape[0] < k:
-            buf = self._flat = np.empty((max(k, 1), size))
-        return buf[:k]
+    def _modal_strip_operators(self, ops, P):
+        """The strip operators ``ops[name][point]`` (views of the flat sums,
+        :meth:`_new_workspace`) on the modes ``P[point, v0/phi row, mode]``
+        (:meth:`_reduce`), laid out as :meth:`_stacked_state_matrices` uses
+        them: ``KCM = P^T [Ka P, Ca P, Ma P]`` (the right projections written
+        side by side, so that one left product per point does the three),
+        ``Ga = P^T G``, ``S2 P``, and ``lag = [S0 P, S1 P, -Lam]`` (the lag
+        rows' constant part, written in place: the strided adds into the lag
+        rows' product cost more than the products).  The same products,
+        matrix by matrix, as :meth:`_reduce`'s."""
+        k, rows, m = P.shape
+        nl = ops["Lam"].shape[1]
+        right = np.empty((k, rows, 3 * m))
+        for j, name in enumerate(("Ka", "Ca", "Ma")):
+            np.matmul(ops[name], P, out=right[:, :, j * m:(j + 1) * m])
+        PT = P.transpose(0, 2, 1)
+        lag = np.empty((k, nl, 2 * m + nl))
+        np.matmul(ops["S0"], P, out=lag[:, :, :m])
+        np.matmul(ops["S1"], P, out=lag[:, :, m:2 * m])
+        np.negative(ops["Lam"], out=lag[:, :, 2 * m:])
+        return np.matmul(PT, right), np.matmul(PT, ops["G"]), np.matmul(ops["S2"], P), lag
 
-    def _gram_inverse(self, E):
+    def _stacked_state_matrices(self, Ms, Gs, Ks, KCM, Ga, S2P, lag):
+        """:func:`state_matrix` at every point at once from the modal
+        structure and the strip operators of :meth:`_modal_strip_operators`
+        (``lag`` is overwritten).
+
+        ``Mt = Ms + Ma`` is inverted (a stacked ``n x n`` ``inv``) and
+        multiplied instead of a stacked ``solve`` with its ``2n + nl``
+        right-hand sides (measured about half the time for 41 points of
+        8 modes).  On mass-normalised modes ``Mt = I + Ma`` is well
+        conditioned -- the air's apparent mass is small beside the
+        structure's: ``cond(Mt) <= 1.06`` along the NREL 5-MW sweeps, 1.01 on
+        the Table 4-8 blade -- so the two agree to round-off."""
+        k, n = Ms.shape[0], Ms.shape[1]
+        nl, N = lag.shape[1], self.N
+        A = np.zeros((k, 2 * n + nl, 2 * n + nl))
+        A[:, :n, n:2 * n] = np.eye(n)
+        rhs = np.empty((k, n, 2 * n + nl))
+        np.negative(Ks + KCM[:, :, :n], out=rhs[:, :, :n])
+        np.negative(Gs + KCM[:, :, n:2 * n], out=rhs[:, :, n:2 * n])
+        rhs[:, :, 2 * n:] = Ga
+        np.matmul(np.linalg.inv(Ms + KCM[:, :, 2 * n:]), rhs, out=A[:, n:2 * n])
+        if nl:
+            lag += np.matmul(S2P, A[:, n:2 * n])          # [S0, S1, -Lam] + S2 A_q'
+            # Gram^-1 field by field (12 x 12: the Kronecker product I (x)
+            # Gram^-1 as one 24 x 24 product per point was measured slower)
+            A[:, 2 * n:] = np.matmul(self._gram_inverse(), lag.reshape(k, nl // N, N, -1)).reshape(k, nl, -1)
+        return A
+
+    def _sums_workspace(self, pieces, k):
+        """:meth:`_new_workspace` for :meth:`_strip_sums` at ``k`` points,
+        reused between calls of :meth:`_rotating_states` (nothing they hold
+        outlives a call; they are overwritten): the flat sums, the U-linear
+        product ``U @ T1`` and the adds of :meth:`_linear_adds` bound to them
+        as views (a single point's sums are a few small adds: binding their
+        views once saves more than the adds cost).  Per model, for the last
+        few numbers of points (a sweep's grid and its refinement's single
+        points); a model is not for concurrent use by several threads (each
+        sweep, and each point of ``twbgen sweep``, builds its own)."""
+        spaces = self._flat = {} if self._flat is None else self._flat
+        space = spaces.pop(k, None)
+        if space is None:
+            space = self._new_workspace(pieces, k)
+            while len(spaces) >= 4:
+                spaces.pop(next(iter(spaces)))
+        spaces[k] = space           # the most recently used last
+        return space
+
+    def _new_workspace(self, pieces, k):
+        """``(flat, linear, adds, ops)`` at ``k`` points: the flat sums, the
+        U-linear product ``U @ T1``, the adds of :meth:`_linear_adds` as
+        ``(target, source)`` views of them (the same element-wise additions)
+        and the operators as ``[point, rows, cols]`` views of the sums."""
+        flat, linear = np.empty((k, pieces["T0"].size)), np.empty((k, pieces["T1"].shape[1]))
+        N, adds = self.N, []
+        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
+            target = flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :]
+            source = linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N)
+            adds.append((target, source.transpose(0, 1, 3, 2, 4)))
+        ops = {name: flat[:, a:b].reshape((k,) + tuple(shape))
+               for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
+        return flat, linear, adds, ops
+
+    def _gram_inverse(self):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
         if self._gram_inv is None:
-            self._gram_inv = np.linalg.inv(E[:self.N, :self.N])
+            self._gram_inv = np.linalg.inv(self._gram_E(self.strips["template"])[:self.N, :self.N])
         return self._gram_inv
 
-    def _strip_sums(self, pieces, omegas, inflows, U, out=None):
+    def _strip_sums(self, pieces, omegas, inflows, U, workspace=None):
         """The flat operators ``[point, entry]`` of :meth:`_strip_polynomials`
         at rotor speeds ``omegas``, inflows ``inflows`` and strip speeds
-        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``."""
+        ``U[point, strip]``: ``T0 + inflow^2 T2 + Omega^2 T2r + U T1``, in new
+        arrays or in ``workspace`` (:meth:`_sums_workspace`)."""
         k = len(omegas)
-        flat = np.empty((k, pieces["T0"].size)) if out is None else out
+        flat, linear, adds, _ = self._new_workspace(pieces, k) if workspace is None else workspace
         flat[:] = pieces["T0"]
         in2, om2 = (np.asarray(inflows, dtype=float) ** 2)[:, None], (np.asarray(omegas, dtype=float) ** 2)[:, None]
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
-        N = self.N
-        linear = U @ pieces["T1"]
-        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
-            flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :] += \
-                linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N).transpose(0, 1, 3, 2, 4)
+        np.matmul(U, pieces["T1"], out=linear)
+        for target, source in adds:
+            target += source
         return flat
 
     def _linear_adds(self, pieces):
