@@ -245,8 +245,31 @@ def test_pair_rule_leaves_costs_that_are_not_tied():
     differ (a branch is nearer one root) the assignment stands."""
     prev = np.array([-1.0 + 0.1j, -1.0 - 0.1j])
     lam = np.array([-1.1 + 0.0j, -0.9 + 0.0j])
-    cost = np.array([[0.1, 0.2], [0.3, 0.4]])       # row 0 prefers column 0 by less than row 1 does
+    cost = np.array([[0.1, 0.2], [0.35, 0.4]])      # the mirror image (swapped columns) costs 0.55, not 0.5
     cols = fl.branch_assignment(prev, lam, cost)
     np.testing.assert_array_equal(cols, fl.assignment(cost))
     tied = np.array([[0.1, 0.1], [0.1, 0.1]])
     np.testing.assert_array_equal(lam[fl.branch_assignment(prev, lam, tied)], [-0.9, -1.1])
+
+
+@pytest.mark.parametrize("rows", [(0, 1, 2), (2, 1, 0)])
+@pytest.mark.parametrize("order", [(0, 1, 2), (1, 2, 0)])
+def test_pair_turning_into_a_real_root_and_another_pairs_member(rows, order):
+    """The Table 4-8 blade's 1F pair at 6.9 rad/s (31 points over 1-60 rad/s):
+    both members want the same real root, and whichever takes it leaves the
+    other the nearer member of another pair; the assignment and its mirror
+    image cost the same.  The member with Im > 0 takes the real root
+    (larger (Im, Re) than the other pair's member with Im < 0), whatever
+    the orders.  Costs symmetric under conjugation, as a real matrix's are."""
+    a = -5.0 + 9.8j                                     # a pair member
+    prev = np.array([a, np.conj(a), -30.0 + 0j])
+    r, c = -4.0 + 0j, 12.4 + 19.8j
+    lam = np.array([r, c, np.conj(c)])
+    cost = np.array([[0.1, 0.3, 0.2],                   # a: r, then conj(c)
+                     [0.1, 0.2, 0.3],                   # conj(a): r, then c (the mirror of a's row)
+                     [2.0, 0.9, 0.9]])                  # the real row: c and conj(c) alike
+    prev, cost = prev[list(rows)], cost[list(rows)]
+    lam, cost = lam[list(order)], cost[:, list(order)]
+    cols = fl.branch_assignment(prev, lam, cost)
+    assert lam[cols[list(prev).index(a)]] == r
+    assert cost[np.arange(3), cols].sum() == pytest.approx(1.2)

@@ -7,8 +7,9 @@ frequency sorting: modes cross); the grid is solved in stacked eigen-
 decompositions and its tracking decided in batches (:func:`_batched_assignments`),
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  Where a complex pair turns
-into two real roots (or two real roots into a pair) both ways of continuing
-it cost exactly the same; :func:`_pair_ties` decides those ties one way
+into two real roots (or two real roots into a pair, or a pair into a real
+root and a member of another pair) an assignment and its complex conjugate
+cost exactly the same; :func:`_conjugate_ties` decides those ties one way
 (the member with ``Im > 0`` and the larger real root continue each other),
 so round-off of the matrices does not.  The first grid interval in which a tracked
 branch's growth rate ``Re(lambda)`` changes sign brackets the critical point,
@@ -346,43 +347,62 @@ def track(prev_lam, prev_vec, lam, vec):
 
 def branch_assignment(prev_lam, lam, cost):
     """:func:`assignment` of the branches ``prev_lam`` (rows of ``cost``) to
-    the eigenvalues ``lam`` (its columns), the exact ties of a complex pair
-    and two real roots decided by :func:`_pair_ties`."""
-    return _pair_ties(prev_lam, lam, assignment(cost), cost)
+    the eigenvalues ``lam`` (its columns), its exact ties between an
+    assignment and its complex conjugate decided by :func:`_conjugate_ties`."""
+    return _conjugate_ties(prev_lam, lam, assignment(cost), cost)
 
 
-def _pair_ties(prev_lam, lam, cols, cost):
-    """The assignment ``cols`` with the ties between a conjugate pair and two
-    real roots decided one way.
+def _conjugate_partners(values):
+    """Index of each value's exact complex conjugate among ``values`` (itself
+    for a real value), or ``None`` where that is not an involution (a
+    complex value without its conjugate, or repeated values that pair
+    ambiguously)."""
+    match = values[:, None] == np.conj(values)[None, :]
+    partner = np.where(values.imag == 0.0, np.arange(values.size), np.argmax(match, axis=1))
+    if not np.all(match[np.arange(values.size), partner]) or not np.array_equal(partner[partner], np.arange(values.size)):
+        return None
+    return partner
+
+
+def _conjugate_ties(prev_lam, lam, cols, cost):
+    """The assignment ``cols`` of the rows ``prev_lam`` to the columns ``lam``,
+    or its mirror image, chosen one way where both are optimal.
 
     A real state matrix's complex eigenvalues come in exact conjugate pairs
-    with conjugate eigenvectors (LAPACK), so where a pair ``sigma +- i w``
-    turns into two real roots between two points, each member's cost to
-    each real root is the same (``|a^H u| = |a^T u|`` for a real ``u``, and
-    the same distance): both ways of continuing the pair are optimal, and
-    round-off of the matrices (or LAPACK's order of the roots) would pick
-    one.  The member with ``Im > 0`` continues by the larger real root; and
-    where two real roots join into a pair (the same tie, row-wise), the
-    larger root continues by the member with ``Im > 0``, so a pair that
-    splits and joins again keeps its order.  Applied only where the costs
-    show the tie exactly: the choice is among the optimal assignments."""
-    new = lam[cols]
-    real_new = new.imag == 0.0
-    for i in np.flatnonzero((prev_lam.imag > 0.0) & real_new):         # a pair split
-        partner = np.flatnonzero((prev_lam == np.conj(prev_lam[i])) & real_new)
-        if partner.size:
-            k = int(partner[0])
-            ci, ck = cols[i], cols[k]
-            if cost[i, ci] == cost[k, ci] and cost[i, ck] == cost[k, ck] and lam[ci].real < lam[ck].real:
-                cols[i], cols[k] = ck, ci
-    real_prev = prev_lam.imag == 0.0
-    for i in np.flatnonzero(real_prev & (new.imag > 0.0)):              # two real roots joined
-        partner = np.flatnonzero(real_prev & (new == np.conj(new[i])))
-        if partner.size:
-            k = int(partner[0])
-            ci, ck = cols[i], cols[k]
-            if cost[i, ci] == cost[i, ck] and cost[k, ci] == cost[k, ck] and prev_lam[i].real < prev_lam[k].real:
-                cols[i], cols[k] = ck, ci
+    with conjugate eigenvectors (LAPACK), so conjugating a row's and a
+    column's eigenpair leaves their tracking cost as it is, to the bit
+    (``|a^H b| = |conj(a)^H conj(b)|``, the same distance).  The mirror of
+    an assignment, ``r -> conj(cols[conj(r)])``, then costs exactly as much;
+    where it differs from the assignment, both are optimal and round-off of
+    the matrices (or LAPACK's order of the roots) would pick one: where a
+    complex pair turns into two real roots, or into a real root and a
+    member of another pair, and the reverse.  Of the rows the two move, the
+    one with the largest ``(Im, Re)`` eigenvalue takes the column with the
+    larger ``(Im, Re)``: the pair member with ``Im > 0`` continues by the
+    larger real root, and two real roots that join into a pair give the
+    larger one the member with ``Im > 0``, so a pair that splits and joins
+    again keeps its order.  Nothing changes where the mirror is the
+    assignment itself (every step decided without a tie), where the costs
+    are not symmetric (a complex matrix) or where repeated eigenvalues make
+    the choice ambiguous."""
+    row_mirror, col_mirror = _conjugate_partners(prev_lam), _conjugate_partners(lam)
+    if row_mirror is None or col_mirror is None:
+        return cols
+    mirrored = col_mirror[cols[row_mirror]]
+    moved = np.flatnonzero(mirrored != cols)
+    if not moved.size:
+        return cols
+    rows = np.arange(cols.size)
+    if abs(cost[rows, mirrored].sum() - cost[rows, cols].sum()) > TIE_MARGIN:
+        return cols
+    keys = [(v.imag, v.real) for v in prev_lam[moved].tolist()]
+    top = max(keys)
+    if keys.count(top) > 1:
+        return cols
+    r = int(moved[keys.index(top)])
+    mine, theirs = complex(lam[cols[r]]), complex(lam[mirrored[r]])
+    if (theirs.imag, theirs.real) > (mine.imag, mine.real):
+        return mirrored
     return cols
 
 
