@@ -30,7 +30,8 @@ Table-driven (plain NumPy, no compilation):
 * ``assemble_terms(c, B, w, active, lag0, outs)``: the generic quadrature;
   ``shares_by_point``: the same, each point's contribution kept apart;
   ``assemble_by_speed_power``: the same at U = 1, split by the power of U of
-  each term (``SPEED_POWER``);
+  each term (``SPEED_POWER``); ``flat_sums_by_speed_power``: the same for
+  several quadrature weights at once, into flat outputs;
 * ``coefficients_at_points(w, rho, b, U, a, C, sinL, cosL, A, lam)``: the distinct
   coefficients at the quadrature points (what the assembly feeds ``assemble_terms``).
 
@@ -723,6 +724,15 @@ def assemble_by_speed_power(c, B, w, active, lag0, outs_by_power):
     the operators at a uniform speed U are ``sum_d U^d outs_by_power[d]``."""
     _quadrature.assemble_terms_grouped(TABLES, c, B, w, active, lag0, SPEED_POWER[PRODUCTS[:, 0]],
                                        outs_by_power)
+
+
+def flat_sums_by_speed_power(c, B, weights, active, lag0, wanted, shapes):
+    """:func:`assemble_by_speed_power` for several quadrature weights at once,
+    into flat outputs (``shapes``: those of ``OPERATORS``): row ``n`` holds
+    the terms of U^d weighted by ``weights[s]``, ``(d, s) = wanted[n]``
+    (``aero_quadrature.flat_sums_grouped``)."""
+    return _quadrature.flat_sums_grouped(TABLES, c, B, weights, active, lag0, SPEED_POWER[PRODUCTS[:, 0]],
+                                         wanted, shapes)
 
 
 def shares_by_point(c, B, w, active, lag0, shapes):

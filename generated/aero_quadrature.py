@@ -12,6 +12,8 @@ tables (:class:`TermTables`), these functions do the sums.
 * ``assemble_terms_grouped(tables, c, B, w, active, lag0, group, outs_by_group)``:
   the same with the products sorted into groups (e.g. by their power of the
   flow speed), each group into its own outputs;
+* ``flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes)``:
+  the grouped sums for several quadrature weights at once, into flat outputs;
 * ``shares_by_point(tables, c, B, w, active, lag0, shapes)``: the same, each
   point's share kept apart (compact columns and values).
 """
@@ -148,6 +150,73 @@ def _group_plan(tables, group, g, N, lag0, ncols):
     return tables.scatter_cache[key]
 
 
+def flat_offsets(shapes):
+    """Where each output starts when the outputs of ``shapes`` are flattened
+    one after another (order ``OPERATORS``), and the total size last."""
+    offsets = [0]
+    for shape in shapes:
+        offsets.append(offsets[-1] + int(shape[0]) * int(shape[1]))
+    return offsets
+
+
+def flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes):
+    """The sums of :func:`assemble_terms_grouped` for several quadrature
+    weights at once, into flat outputs (the outputs flattened one after
+    another, :func:`flat_offsets` of ``shapes``): row ``n`` of the result
+    holds the products of group ``g`` weighted by ``weights[s]``, ``(g, s) =
+    wanted[n]`` (e.g. a rotating blade's U^2 terms with ``w`` and with
+    ``w r^2``).  The blocks of every pair come from one stacked product; the
+    products, and the order of each block's sums, are those of one
+    :func:`assemble_terms_grouped` call per pair into zeroed outputs."""
+    N = B.shape[2]
+    products, offsets = tables.products, flat_offsets(shapes)
+    ncols = tuple(int(shape[1]) for shape in shapes)
+    members = [np.flatnonzero(group == g) for g, _ in wanted]
+    q = np.concatenate(members)
+    weight_of = np.repeat([s for _, s in wanted], [len(m) for m in members])
+    wc = c[products[q, 0]] * np.asarray(weights, dtype=float)[weight_of]
+    wc[~tables.every_point[q]] *= np.asarray(active, dtype=bool)
+    left = B[products[q, 1], 0] * wc[:, None, :]
+    blocks = np.matmul(left, B[products[q, 2], products[q, 3]].transpose(0, 2, 1))
+    sums = np.zeros((len(wanted), offsets[-1]))
+    start = 0
+    for n, ((g, _), rows) in enumerate(zip(wanted, members)):
+        # this pair's products: their rows in ``blocks``
+        local = np.zeros(len(products), dtype=np.int64)
+        local[rows] = np.arange(start, start + len(rows))
+        start += len(rows)
+        first, rounds, places = _group_plan(tables, group, g, N, int(lag0), ncols)
+        summed = blocks[local[first]]
+        for targets, qs in rounds:
+            summed[targets] += blocks[local[qs]]
+        for k, (picked, index) in enumerate(places):
+            if picked is not None:
+                sums[n, offsets[k]:offsets[k + 1]][index] += summed[picked]
+    return sums
+
+
+def _share_plan(tables, live, N, lag0, shapes):
+    """What :func:`shares_by_point` lists: the flat columns of the blocks
+    that some live product fills (per operator, one gather of their scatter
+    indices) and, per block, those products in their order."""
+    index = _scatter_index(tables, N, lag0, tuple(int(shape[1]) for shape in shapes))
+    offsets = flat_offsets(shapes)
+    columns, filled = [], []
+    for k in range(len(shapes)):
+        if index[k] is None:
+            continue
+        lo, hi = tables.groups[k]
+        kept = []
+        for t in range(lo, hi):
+            products = [q for q in tables.contributions[t] if live[q]]
+            if products:
+                kept.append(t - lo)
+                filled.append(products)
+        if kept:
+            columns.append(offsets[k] + index[k][kept].reshape(-1))
+    return columns, filled
+
+
 def shares_by_point(tables, c, B, w, active, lag0, shapes):
     """Each point's share of ``assemble_terms`` apart, compactly: ``(columns,
     values)`` with ``values[p, n]`` point ``p``'s addition to entry
@@ -155,36 +224,28 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
     ``OPERATORS``, ``shapes`` their shapes).  Only blocks that some product
     with a nonzero coefficient fills are listed; ``columns`` has no repeats."""
     N, P = B.shape[2], w.shape[0]
-    wc = c[tables.products[:, 0]] * w
+    products = tables.products
+    wc = c[products[:, 0]] * w
     wc[~tables.every_point] *= np.asarray(active, dtype=bool)
     live = np.any(wc != 0.0, axis=1).tolist()
-    left = B[tables.products[:, 1], 0] * wc[:, None, :]
-    right = B[tables.products[:, 2], tables.products[:, 3]]
-    index = _scatter_index(tables, N, int(lag0), tuple(int(shape[1]) for shape in shapes))
-    offsets = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    # the blocks listed first, then filled in one array ``[p, block, i, j]``:
-    # every block's first product written into it, its further products added
-    # level by level (each level one broadcast product over the blocks that
-    # have one, so the sums are in the order of the products, as one add per
-    # product would give); the factors gathered point-major first
-    columns, filled = [], []
-    for k in range(len(shapes)):
-        if index[k] is None:
-            continue
-        lo, hi = tables.groups[k]
-        for t in range(lo, hi):
-            products = [q for q in tables.contributions[t] if live[q]]
-            if products:
-                columns.append(offsets[k] + index[k][t - lo].ravel())
-                filled.append(products)
+    columns, filled = _share_plan(tables, live, N, int(lag0), shapes)
     if not columns:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
 
     def outer(qs, out=None):
         """The products' outer products ``[p, block, i, j]`` (einsum: one
-        product per entry, no sum)."""
-        return np.einsum("pni,pnj->pnij", left[qs].transpose(2, 0, 1).copy(), right[qs].transpose(2, 0, 1).copy(),
+        product per entry, no sum), their factors gathered for these
+        products only and point-major."""
+        qs = np.array(qs)
+        left = B[products[qs, 1], 0] * wc[qs][:, None, :]
+        right = B[products[qs, 2], products[qs, 3]]
+        return np.einsum("pni,pnj->pnij", left.transpose(2, 0, 1).copy(), right.transpose(2, 0, 1).copy(),
                          out=out)
+    # the blocks filled in one array ``[p, block, i, j]``: every block's first
+    # product written into it, its further products added level by level
+    # (each level one broadcast product over the blocks that have one, so
+    # the sums are in the order of the products, as one add per product
+    # would give)
     values = np.empty((P, len(filled), N, N))
     outer([products[0] for products in filled], out=values)
     for level in range(1, max(len(products) for products in filled)):

@@ -220,30 +220,30 @@ class AeroelasticModel:
         sums are the operators' parts by power of U (weights ``w`` and
         ``w r^2``), the U-linear pieces each strip's share of the U^1 part."""
         aero = self.case.aero
-        P = self.z.size
+        P, N = self.z.size, self.N
         r = self.case.operating.hub_radius + self.z
         cl = self._wagner_lift_slopes()
         from twbgen_generated import aero_wagner
-        # the coefficients at U = 1, once for the three sums (the weights
-        # enter only the sums)
+        # the coefficients at U = 1, once for the three sums and the shares
+        # (the weights enter only the sums)
         c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
                                                math.sin(self.sweep), math.cos(self.sweep))
-        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl, coefficients=c)
-        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl, coefficients=c)
-
-        def flat(ops):
-            return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
-        B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
-        shapes = [getattr(part0, k).shape for k in self._OPERATORS]
+        B = aero_ops._field_basis(self.B_aero, self.basis_kind, N, self.z, self.length)
+        shapes = aero_ops.operator_shapes(N, len(aero_wagner.LAGS))
+        active = np.ones(P, bool)
+        # the U^0 and U^2 sums with the weights w, the U^2 sum with w r^2: one quadrature
+        T0, T2, T2r = aero_wagner.flat_sums_by_speed_power(c, B, (self.w, self.w * r * r), active, 0,
+                                                            ((0, 0), (2, 0), (2, 1)), shapes)
         c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
-        used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
-        T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
+        used, T1 = aero_wagner.shares_by_point(c, B, self.w, active, 0, shapes)
+        gram = (B[2, 0] * self.w) @ B[2, 0].T
+        template = aero_ops.operators_from_flat(T0, N, tuple(f"wagner.{n}" for n in aero_wagner.LAGS),
+                                                aero_ops.lag_gram(gram, len(aero_wagner.LAGS)), np.zeros(P, bool))
         # Where the pieces go, so that the per-point sums are dense slices
         # (scattered column adds cost more than the products): the U^2 parts
         # operator by operator, the U-linear shares block by block (each N*N
         # run of ``used`` is one block of one operator, row-major)
-        N = self.N
-        starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
+        starts = np.cumsum([0] + [rows * cols for rows, cols in shapes])
         filled = np.logical_or.reduceat((T2 != 0.0) | (T2r != 0.0), starts[:-1]).tolist()
         square = [slice(a, b) for a, b, f in zip(starts[:-1], starts[1:], filled) if f]
         firsts = used[::N * N]
@@ -251,7 +251,7 @@ class AeroelasticModel:
         rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
         blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
         return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
-                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
+                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": template}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""

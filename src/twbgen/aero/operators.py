@@ -236,6 +236,26 @@ def _zero_operators(N, lag_fields):
             np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, ns)), np.zeros((nl, nl)))
 
 
+def operator_shapes(N, lag_fields):
+    """Shapes of ``Ma, Ca, Ka, G, S2, S1, S0, Lam`` (those of :func:`_zero_operators`)."""
+    ns, nl = 2 * N, lag_fields * N
+    return [(ns, ns), (ns, ns), (ns, ns), (ns, nl), (nl, ns), (nl, ns), (nl, ns), (nl, nl)]
+
+
+def operators_from_flat(flat, N, lag_names, E, compressible):
+    """The :class:`AeroOperators` whose ``Ma, Ca, Ka, G, S2, S1, S0, Lam`` are
+    ``flat`` (those flattened one after another, :func:`operator_shapes`),
+    on a copy of ``flat``."""
+    flat = np.array(flat, dtype=float)
+    parts, start = [], 0
+    for shape in operator_shapes(N, len(lag_names)):
+        size = shape[0] * shape[1]
+        parts.append(flat[start:start + size].reshape(shape))
+        start += size
+    Ma, Ca, Ka, G, S2, S1, S0, Lam = parts
+    return AeroOperators(N, tuple(lag_names), Ma, Ca, Ka, G, E, Lam, S2, S1, S0, compressible)
+
+
 def _per_point(x, npts):
     """``x`` as a contiguous float array of one value per point (scalars broadcast)."""
     x = np.asarray(x, dtype=float)
