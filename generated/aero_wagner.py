@@ -333,7 +333,7 @@ def distinct_coefficients(rho, b, U, a, C, sinL, cosL, X):
         f = point_factors(rho, b, U, a, C, sinL, cosL)
     X = np.asarray(X, dtype=float)
     vals = WEIGHT.reshape((-1,) + (1,) * (X.ndim - 1)) * f[FACTOR] * X[INPUT]
-    return np.add.reduceat(vals, ENTRY_START, axis=0)
+    return vals     # one entry per coefficient: the sums are the entries
 
 
 def wagner_coefficients(rho, b, U, a, C, sinL, cosL):

@@ -89,6 +89,18 @@ def _rest_and_spun(case):
     return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
+def _lower_inverse(L):
+    """``L^-1`` of the lower Cholesky factor ``L`` (C-ordered, from
+    ``np.linalg.cholesky``) by LAPACK's triangular solve against the
+    identity: the call ``scipy.linalg.solve_triangular(L, I, lower=True)``
+    makes (``trtrs`` on ``L^T``, transposed), without its checks and
+    dispatch (a few microseconds, on the first rotor speed of a sweep)."""
+    Linv, info = sla.lapack.dtrtrs(L.T, np.eye(L.shape[0]), lower=0, trans=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular matrix: resolution failed at diagonal {info - 1}")
+    return Linv
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -298,10 +310,12 @@ class AeroelasticModel:
         return ops, (Ms, Gs, Ks), basis, struct, U, mach, comp
 
     def _wagner_lift_slopes(self):
-        """The strips' lift slopes at M = 0, as on every Wagner strip (3-29)."""
-        zeros = np.zeros(self.z.size)
-        return lift_slope_mod.strip_lift_slopes(self.case.aero.lift_slope, zeros, zeros.astype(bool),
-                                                self.aspect_ratio, self.sweep)
+        """The strips' lift slopes at M = 0, as on every Wagner strip (3-29):
+        a strip's slope depends on it only through its Mach number, so one
+        value (:func:`~twbgen.aero.lift_slope.lift_slope` at M = 0, the same
+        operations as on an array of zeros) for all."""
+        slope = lift_slope_mod.lift_slope(self.case.aero.lift_slope, 0.0, self.aspect_ratio, self.sweep)
+        return np.full(self.z.size, float(slope))
 
     def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None, coefficients=None):
         """The Wagner operators split by power of the flow speed
@@ -402,7 +416,7 @@ class AeroelasticModel:
             except np.linalg.LinAlgError as exc:
                 raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
                                      f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
-            Linv = sla.solve_triangular(L, np.eye(M.shape[0]), lower=True)
+            Linv = _lower_inverse(L)
             self._dK = self.spun.K - K0
             C0, D = (Linv @ X @ Linv.T for X in (K0, self._dK))
             m = min(self.modes, M.shape[0])
