@@ -274,9 +274,11 @@ class AeroelasticModel:
         return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
 
     def _gram_E(self, template):
+        """The lag fields' Gram matrices ``E = I (x) Gram`` of the strip pieces'
+        ``template`` (built with it by :meth:`_strip_polynomials`, from the
+        lag fields' trial functions, phi's, and the weights ``w``)."""
         if self._E is None:
-            gram = (self.B_aero[1, 0] * self.w) @ self.B_aero[1, 0].T
-            self._E = aero_ops.lag_gram(gram, len(template.lag_names))
+            self._E = template.E
         return self._E
 
     def _reduce(self, ops, struct, shapes):
@@ -585,9 +587,9 @@ class AeroelasticModel:
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
         if self._slices is None:
             slices, start = [], 0
-            for shape in pieces["shapes"]:
-                size = int(np.prod(shape))
-                slices.append((start, start + size, shape))
+            for rows, cols in pieces["shapes"]:
+                size = int(rows) * int(cols)
+                slices.append((start, start + size, (rows, cols)))
                 start += size
             self._slices = slices
         return self._slices
