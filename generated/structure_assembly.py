@@ -146,6 +146,22 @@ def _coefficients(coefficients, a, inertia, cf, Omega):
     return coefficients(a, inertia, cf, Omega)
 
 
+def _first_blocks(test, trial, c, B, w):
+    """``(test * w c) @ trial^T`` of every row, the rows whose coefficient is
+    zero at every point left zero instead (e.g. the gyroscopic and
+    centrifugal rows at rest, the warping rows of a section without
+    warping): with finite trial functions and weights their products are
+    +-0, and a sum that starts at +0 (the zeroed outputs) is not changed by
+    adding +-0, so the operators are the same, bit for bit."""
+    live = np.any(c != 0.0, axis=1)
+    if live.all() or not (np.isfinite(B).all() and np.isfinite(w).all()):
+        return np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
+    rows = np.flatnonzero(live)
+    blocks = np.zeros((len(c),) + test.shape[1:2] * 2)
+    blocks[rows] = np.matmul(test[rows] * (c[rows] * w)[:, None, :], trial[rows].transpose(0, 2, 1))
+    return blocks
+
+
 def assemble_terms_sets(terms, cs, B, w, nfields):
     """``[assemble_terms(terms, c, B, w, nfields) for c in cs]`` with a row's
     block computed once where its coefficients are the same in every set
@@ -160,7 +176,7 @@ def assemble_terms_sets(terms, cs, B, w, nfields):
         out = np.zeros((len(OPERATORS), n, n))
         if len(terms):
             if first is None:
-                first = blocks = np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
+                first = blocks = _first_blocks(test, trial, c, B, w)
             else:
                 rows = np.flatnonzero(np.any(c != cs[0], axis=1))
                 blocks = first.copy()
