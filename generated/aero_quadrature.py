@@ -159,6 +159,24 @@ def flat_offsets(shapes):
     return offsets
 
 
+def _weighted_blocks(products, wc, B, weights):
+    """``(B[test, 0] * wc) @ B[trial, d]^T`` of each row of ``products``
+    (``wc``: its weighted coefficients at the points), the rows whose
+    ``wc`` is zero at every point left zero instead (e.g. the sweep's terms
+    on an unswept blade): with finite trial functions and weights their
+    products are +-0, which change no nonzero sum and leave a zero one +0
+    once added into the zeroed outputs, so the sums are the same, bit for
+    bit."""
+    live = np.any(wc != 0.0, axis=1)
+    if live.all() or not (np.isfinite(B).all() and np.isfinite(weights).all()):
+        return np.matmul(B[products[:, 1], 0] * wc[:, None, :], B[products[:, 2], products[:, 3]].transpose(0, 2, 1))
+    rows = np.flatnonzero(live)
+    blocks = np.zeros((len(products), B.shape[2], B.shape[2]))
+    blocks[rows] = np.matmul(B[products[rows, 1], 0] * wc[rows][:, None, :],
+                             B[products[rows, 2], products[rows, 3]].transpose(0, 2, 1))
+    return blocks
+
+
 def flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes):
     """The sums of :func:`assemble_terms_grouped` for several quadrature
     weights at once, into flat outputs (the outputs flattened one after
@@ -174,10 +192,10 @@ def flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes
     members = [np.flatnonzero(group == g) for g, _ in wanted]
     q = np.concatenate(members)
     weight_of = np.repeat([s for _, s in wanted], [len(m) for m in members])
-    wc = c[products[q, 0]] * np.asarray(weights, dtype=float)[weight_of]
+    weights = np.asarray(weights, dtype=float)
+    wc = c[products[q, 0]] * weights[weight_of]
     wc[~tables.every_point[q]] *= np.asarray(active, dtype=bool)
-    left = B[products[q, 1], 0] * wc[:, None, :]
-    blocks = np.matmul(left, B[products[q, 2], products[q, 3]].transpose(0, 2, 1))
+    blocks = _weighted_blocks(products[q], wc, B, weights)
     sums = np.zeros((len(wanted), offsets[-1]))
     start = 0
     for n, ((g, _), rows) in enumerate(zip(wanted, members)):

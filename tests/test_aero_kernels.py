@@ -244,22 +244,26 @@ def test_wagner_parts_by_speed_power_sum_to_the_assembly():
 def test_flat_sums_by_speed_power_are_the_grouped_assemblies():
     """``flat_sums_by_speed_power``: each (power, weights) row is bit for bit
     ``assemble_by_speed_power`` with those weights, flattened (one stacked
-    quadrature for all rows)."""
+    quadrature for all rows), swept (every coefficient live) or not (the
+    sweep's terms zero, their products skipped), signs of zeros included."""
     from twbgen.aero import operators as ao
     z, w = gauss_points(9.0, 12)
     B = ao._field_basis(None, "legendre", 4, z, 9.0)
     rng = np.random.default_rng(3)
-    c = aero_wagner.coefficients_at_points(w, 1.1, 0.5 + 0.02 * z, np.ones(z.size), -0.2 + 0.01 * z,
-                                           rng.uniform(5.0, 6.5, z.size), 0.2, 0.98)
     N, nl = B.shape[2], len(aero_wagner.LAGS)
     weights = (w, w * (1.5 + z) ** 2)
     wanted = ((0, 0), (2, 0), (2, 1), (1, 1))
     shapes = ao.operator_shapes(N, nl)
-    sums = aero_wagner.flat_sums_by_speed_power(c, B, weights, np.ones(z.size, bool), 0, wanted, shapes)
-    for (d, s), got in zip(wanted, sums):
-        outs = [ao._zero_operators(N, nl) if g == d else None for g in ao.SPEED_POWERS]
-        aero_wagner.assemble_by_speed_power(c, B, weights[s], np.ones(z.size, bool), 0, outs)
-        np.testing.assert_array_equal(got, np.concatenate([x.ravel() for x in outs[d]]))
+    for sinL, cosL in ((0.2, 0.98), (0.0, 1.0)):
+        c = aero_wagner.coefficients_at_points(w, 1.1, 0.5 + 0.02 * z, np.ones(z.size), -0.2 + 0.01 * z,
+                                               rng.uniform(5.0, 6.5, z.size), sinL, cosL)
+        sums = aero_wagner.flat_sums_by_speed_power(c, B, weights, np.ones(z.size, bool), 0, wanted, shapes)
+        for (d, s), got in zip(wanted, sums):
+            outs = [ao._zero_operators(N, nl) if g == d else None for g in ao.SPEED_POWERS]
+            aero_wagner.assemble_by_speed_power(c, B, weights[s], np.ones(z.size, bool), 0, outs)
+            expected = np.concatenate([x.ravel() for x in outs[d]])
+            np.testing.assert_array_equal(got, expected)
+            np.testing.assert_array_equal(np.signbit(got), np.signbit(expected))
     assert [x.shape for x in ao._zero_operators(N, nl)] == shapes
 
 
