@@ -89,6 +89,18 @@ def _rest_and_spun(case):
     return tuple(assemble_structures(inputs, (0.0, 1.0)))
 
 
+def _lower_inverse(L):
+    """``L^-1`` of the lower Cholesky factor ``L`` (C-ordered, from
+    ``np.linalg.cholesky``) by LAPACK's triangular solve against the
+    identity: the call ``scipy.linalg.solve_triangular(L, I, lower=True)``
+    makes (``trtrs`` on ``L^T``, transposed), without its checks and
+    dispatch (a few microseconds, on the first rotor speed of a sweep)."""
+    Linv, info = sla.lapack.dtrtrs(L.T, np.eye(L.shape[0]), lower=0, trans=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular matrix: resolution failed at diagonal {info - 1}")
+    return Linv
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -220,30 +232,30 @@ class AeroelasticModel:
         sums are the operators' parts by power of U (weights ``w`` and
         ``w r^2``), the U-linear pieces each strip's share of the U^1 part."""
         aero = self.case.aero
-        P = self.z.size
+        P, N = self.z.size, self.N
         r = self.case.operating.hub_radius + self.z
         cl = self._wagner_lift_slopes()
         from twbgen_generated import aero_wagner
-        # the coefficients at U = 1, once for the three sums (the weights
-        # enter only the sums)
+        # the coefficients at U = 1, once for the three sums and the shares
+        # (the weights enter only the sums)
         c = aero_wagner.coefficients_at_points(self.w, aero.density, self.b_q, np.ones(P), self.a_q, cl,
                                                math.sin(self.sweep), math.cos(self.sweep))
-        part0, part2 = self._wagner_parts(powers=(0, 2), cl=cl, coefficients=c)
-        (part2r,) = self._wagner_parts(weights=self.w * r * r, powers=(2,), cl=cl, coefficients=c)
-
-        def flat(ops):
-            return np.concatenate([getattr(ops, k).ravel() for k in self._OPERATORS])
-        B3 = np.stack([self.B_aero[0, :2], self.B_aero[1, :2], self.B_aero[1, :2]])
-        shapes = [getattr(part0, k).shape for k in self._OPERATORS]
+        B = aero_ops._field_basis(self.B_aero, self.basis_kind, N, self.z, self.length)
+        shapes = aero_ops.operator_shapes(N, len(aero_wagner.LAGS))
+        active = np.ones(P, bool)
+        # the U^0 and U^2 sums with the weights w, the U^2 sum with w r^2: one quadrature
+        T0, T2, T2r = aero_wagner.flat_sums_by_speed_power(c, B, (self.w, self.w * r * r), active, 0,
+                                                            ((0, 0), (2, 0), (2, 1)), shapes)
         c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
-        used, T1 = aero_wagner.shares_by_point(c, B3, self.w, np.ones(P, bool), 0, shapes)
-        T0, T2, T2r = flat(part0), flat(part2), flat(part2r)
+        used, T1 = aero_wagner.shares_by_point(c, B, self.w, active, 0, shapes)
+        gram = (B[2, 0] * self.w) @ B[2, 0].T
+        template = aero_ops.operators_from_flat(T0, N, tuple(f"wagner.{n}" for n in aero_wagner.LAGS),
+                                                aero_ops.lag_gram(gram, len(aero_wagner.LAGS)), np.zeros(P, bool))
         # Where the pieces go, so that the per-point sums are dense slices
         # (scattered column adds cost more than the products): the U^2 parts
         # operator by operator, the U-linear shares block by block (each N*N
         # run of ``used`` is one block of one operator, row-major)
-        N = self.N
-        starts = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
+        starts = np.cumsum([0] + [rows * cols for rows, cols in shapes])
         filled = np.logical_or.reduceat((T2 != 0.0) | (T2r != 0.0), starts[:-1]).tolist()
         square = [slice(a, b) for a, b, f in zip(starts[:-1], starts[1:], filled) if f]
         firsts = used[::N * N]
@@ -251,7 +263,7 @@ class AeroelasticModel:
         rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
         blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
         return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
-                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": part0}
+                "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": template}
 
     def _strip_operators(self, pieces, omega, inflow, U):
         """Wagner operators of a rotating blade from the strip pieces."""
@@ -262,9 +274,11 @@ class AeroelasticModel:
         return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
 
     def _gram_E(self, template):
+        """The lag fields' Gram matrices ``E = I (x) Gram`` of the strip pieces'
+        ``template`` (built with it by :meth:`_strip_polynomials`, from the
+        lag fields' trial functions, phi's, and the weights ``w``)."""
         if self._E is None:
-            gram = (self.B_aero[1, 0] * self.w) @ self.B_aero[1, 0].T
-            self._E = aero_ops.lag_gram(gram, len(template.lag_names))
+            self._E = template.E
         return self._E
 
     def _reduce(self, ops, struct, shapes):
@@ -298,10 +312,12 @@ class AeroelasticModel:
         return ops, (Ms, Gs, Ks), basis, struct, U, mach, comp
 
     def _wagner_lift_slopes(self):
-        """The strips' lift slopes at M = 0, as on every Wagner strip (3-29)."""
-        zeros = np.zeros(self.z.size)
-        return lift_slope_mod.strip_lift_slopes(self.case.aero.lift_slope, zeros, zeros.astype(bool),
-                                                self.aspect_ratio, self.sweep)
+        """The strips' lift slopes at M = 0, as on every Wagner strip (3-29):
+        a strip's slope depends on it only through its Mach number, so one
+        value (:func:`~twbgen.aero.lift_slope.lift_slope` at M = 0, the same
+        operations as on an array of zeros) for all."""
+        slope = lift_slope_mod.lift_slope(self.case.aero.lift_slope, 0.0, self.aspect_ratio, self.sweep)
+        return np.full(self.z.size, float(slope))
 
     def _wagner_parts(self, weights=None, powers=aero_ops.SPEED_POWERS, cl=None, coefficients=None):
         """The Wagner operators split by power of the flow speed
@@ -403,7 +419,7 @@ class AeroelasticModel:
             except np.linalg.LinAlgError as exc:
                 raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
                                      f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
-            Linv = sla.solve_triangular(L, np.eye(M.shape[0]), lower=True)
+            Linv = _lower_inverse(L)
             self._dK = self.spun.K - K0
             C0, D = (Linv @ X @ Linv.T for X in (K0, self._dK))
             m = min(self.modes, M.shape[0])
@@ -616,9 +632,9 @@ class AeroelasticModel:
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
         if self._slices is None:
             slices, start = [], 0
-            for shape in pieces["shapes"]:
-                size = int(np.prod(shape))
-                slices.append((start, start + size, shape))
+            for rows, cols in pieces["shapes"]:
+                size = int(rows) * int(cols)
+                slices.append((start, start + size, (rows, cols)))
                 start += size
             self._slices = slices
         return self._slices
