@@ -95,13 +95,15 @@ def test_permutations_equal_former_costs(bench_grid, monkeypatch):
     steps = {}
     step_products = fl._step_products
 
-    def products(lam0, vec0, lam, vec):       # the vectors kept for the former costs
+    def products(lam0, vec0, lam, vec, dtype=complex):       # the vectors kept for the former costs
         steps["last"] = (lam0, vec0, lam, vec)
-        return step_products(lam0, vec0, lam, vec)
+        return step_products(lam0, vec0, lam, vec, dtype)
 
     def former_batched(prev_lam, lam, prod):
         return _former_assignments(_former_track_costs(*steps["last"])[0])
     monkeypatch.setattr(fl, "_step_products", products)
+    # no screen: every step to the (former) batched costs
+    monkeypatch.setattr(fl, "_screened_assignments", lambda prev_lam, lam, prod: np.full(prod.shape[:2], -1))
     monkeypatch.setattr(fl, "_batched_assignments", former_batched)
     raw_ref, perm_ref, _ = fl._track_grid(sweep, values, omega_ref=1.0)
     assert np.array_equal(raw, raw_ref)
@@ -177,6 +179,40 @@ def test_batched_assignments_equal_full_costs(bench_grid):
         assert np.array_equal(fl._batched_assignments(prev_lam, lam[1:], p), expected)
     if index != 1:      # Table 4-12: every step has repeated lag eigenvalues, undecided either way
         assert decided_by_distance > 0      # the bound alone could not have decided those
+
+
+def test_screen_decides_as_the_double_costs(bench_grid):
+    """:func:`_screened_assignments` (single-precision products) decides a
+    step only where :func:`_assignments` on the double costs chooses the
+    same columns: on the bench grids (it decides most steps there, except
+    the Table 4-12 wing's, whose repeated lag eigenvalues no margin
+    separates), and where a second column's product is made that of the
+    best one times ``1 - d``, with d from 0 to well above the screen's
+    margin."""
+    index, sweep, values, _ = bench_grid
+    lam, vec, prev_lam, prod = _grid_steps(sweep, values[:40])
+    screen = fl._step_products(lam[0], vec[0], lam[1:], vec[1:], dtype=np.complex64)[1]
+
+    def check(p, p32):
+        got = fl._screened_assignments(prev_lam, lam[1:], p32)
+        expected = fl._assignments(fl._step_costs(prev_lam, lam[1:], p))
+        decided = got[:, 0] >= 0
+        assert np.array_equal(got[decided], expected[decided])
+        return decided
+    decided = check(prod, screen)
+    if index != 1:
+        assert decided.mean() > 0.5
+    rng = np.random.default_rng(3)
+    margin = fl.SCREEN_MARGIN_PER_STATE * prod.shape[1]
+    for _ in range(100):
+        p = prod.copy()
+        j, r = rng.integers(p.shape[0]), rng.integers(p.shape[1])
+        best = int(np.argmax(np.abs(p[j, r])))
+        other = int(rng.integers(p.shape[2]))
+        if other == best:
+            continue
+        p[j, r, other] = p[j, r, best] * (1.0 - rng.choice([0.0, 1e-13, 0.1, 0.5, 1.0, 2.0, 10.0]) * margin)
+        check(p, p.astype(np.complex64))
 
 
 def test_costs_are_track_costs_to_round_off():

@@ -223,21 +223,73 @@ def _mac(a, b, prod=None):
     return num / np.maximum(den, _TINY)   # a zero vector correlates with nothing
 
 
-def _step_products(lam0, vec0, lam, vec):
+def _step_products(lam0, vec0, lam, vec, dtype=complex):
     """``(prev_lam, prod)`` of the steps between consecutive points: step
     ``j`` goes from point ``j`` (``lam0, vec0`` for ``j = 0``, else
     ``lam[j - 1], vec[j - 1]``) to point ``j + 1`` (``lam[j], vec[j]``);
     ``prev_lam[j]`` are its first point's eigenvalues and ``prod[j] =
     prev_vec^H vec`` the products of its eigenvectors (one batched matrix
-    product for all steps)."""
+    product for all steps), in ``dtype`` (``complex64``: the screen of
+    :func:`_screened_assignments`)."""
     steps = vec.shape[0]
-    prev_vec = np.empty_like(vec)            # conjugated eigenvectors of the previous points
+    prev_vec = np.empty(vec.shape, dtype)    # conjugated eigenvectors of the previous points
     prev_lam = np.empty_like(lam)
     if steps:
-        np.conjugate(vec0, out=prev_vec[0])
-        np.conjugate(vec[:-1], out=prev_vec[1:])
+        np.conjugate(vec0, out=prev_vec[0], casting="same_kind")
+        np.conjugate(vec[:-1], out=prev_vec[1:], casting="same_kind")
         prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
-    return prev_lam, np.matmul(prev_vec.transpose(0, 2, 1), vec)
+    right = vec if vec.dtype == dtype else vec.astype(dtype)
+    return prev_lam, np.matmul(prev_vec.transpose(0, 2, 1), right)
+
+
+def _exact_products(prev_vec, vec):
+    """``prev_vec^H vec`` of each step (``[step, :, :]``): the products of
+    :func:`_step_products` for the steps given (the same stacked product,
+    bit for bit)."""
+    return np.matmul(np.conjugate(prev_vec).transpose(0, 2, 1), vec)
+
+
+# The single-precision screen's margin per state (:func:`_screened_assignments`):
+# a product of two unit vectors of n complex entries rounded to single
+# precision and summed there is within ~2.8 n 2^-24 of the double one, |p|^2
+# within twice that; 16 n 2^-24 covers the screened costs and the best
+# one's on both sides with room.
+SCREEN_MARGIN_PER_STATE = 16.0 * 2.0 ** -24
+
+
+def _screened_assignments(prev_lam, lam, prod32):
+    """The columns of :func:`_batched_assignments` for the steps that a
+    single-precision screen decides, ``-1`` rows for the others.
+
+    ``prod32`` are the steps' eigenvector products in ``complex64``
+    (:func:`_step_products`; half the cost of the double ones).  As in
+    :func:`_batched_assignments`, every cost is at least ``1 - |prod|^2``;
+    per row, the column of least screened bound and its screened cost
+    (the distance term in double precision); a step is decided where each
+    row's column is distinct and every other column's bound exceeds that
+    cost by more than ``SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN``.  The
+    screened numbers are within half that margin of the double ones, so the
+    double costs of those steps have the same row minima, each farther than
+    ``TIE_MARGIN`` from the next: :func:`_batched_assignments` would choose
+    the same columns.  The other steps get the double products and it."""
+    n = prod32.shape[1]
+    lower = np.multiply(prod32.real, prod32.real)
+    np.subtract(np.float32(1.0), lower, out=lower)
+    part = np.multiply(prod32.imag, prod32.imag)
+    lower -= part
+    best = np.argmin(lower, axis=2)                               # [step, row]
+    steps = np.arange(best.shape[0])[:, None]
+    lam_best = lam[steps, best]
+    dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
+    cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None]
+    cost_best += np.take_along_axis(lower, best[:, :, None], axis=2)[:, :, 0]
+    cost_best += SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN
+    near = lower <= cost_best[:, :, None].astype(np.float32)
+    ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
+    ordered = np.sort(best, axis=1)
+    ok &= np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    best[~ok] = -1
+    return best
 
 
 def _step_costs(prev_lam, lam, prod):
@@ -479,15 +531,25 @@ def _track_grid(sweep, values, omega_ref, progress=False):
         raw[start:stop] = lam_c
         # steps j -> j + 1 for j = first .. stop - 2
         if last is not None:
-            first, (prev_lam, prods) = start - 1, _step_products(last[0], last[1], lam_c, vec_c)
-            lam_next = lam_c
+            first, lam0, vec0, lam_next, vec_next = start - 1, last[0], last[1], lam_c, vec_c
         else:
-            first, (prev_lam, prods) = 0, _step_products(lam_c[0], vec_c[0], lam_c[1:], vec_c[1:])
-            lam_next = lam_c[1:]
+            first, lam0, vec0, lam_next, vec_next = 0, lam_c[0], vec_c[0], lam_c[1:], vec_c[1:]
         if collided:
+            prev_lam, prods = _step_products(lam0, vec0, lam_next, vec_next)
             cols = np.full(prods.shape[:2], -1, dtype=np.intp)
+            exact = dict(enumerate(prods))
         else:
-            cols = _batched_assignments(prev_lam, lam_next, prods)
+            # the single-precision screen first, the double products and
+            # costs for the steps it leaves
+            prev_lam, screen = _step_products(lam0, vec0, lam_next, vec_next, dtype=np.complex64)
+            cols = _screened_assignments(prev_lam, lam_next, screen)
+            left = np.flatnonzero(cols[:, 0] < 0)
+            exact = {}
+            if left.size:
+                firsts = np.stack([vec0 if jj == 0 else vec_next[jj - 1] for jj in left.tolist()])
+                prods = _exact_products(firsts, vec_next[left])
+                cols[left] = _batched_assignments(prev_lam[left], lam_next[left], prods)
+                exact = dict(zip(left.tolist(), prods))
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the batched costs would not be used
             collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
@@ -499,7 +561,7 @@ def _track_grid(sweep, values, omega_ref, progress=False):
                 # product of the eigenvectors is the batched one, rows permuted)
                 prev_vec = last[1] if j < start else vec_c[j - start]
                 cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
-                                   vec_c[j + 1 - start], prods[jj][perm[j]])
+                                   vec_c[j + 1 - start], exact[jj][perm[j]])
                 perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost)
         if first_unstable is None:
             bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
