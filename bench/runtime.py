@@ -7,7 +7,9 @@ interleaved), 3 elsewhere; never asserted wall-clock times.
   (``numpy.linalg.eig``, one call per matrix) of the same state matrices:
   the grid's (``grid``, the issue's definition) and every matrix the sweep
   solves, refinement steps included (``all``); every solve of the sweep goes
-  through ``_Sweep.solve`` (stacked), where they are recorded.  Where the
+  through ``_Sweep.solve`` (stacked), where they are recorded; for a
+  rotating blade also with its modal basis's eigen-solves (the stacked
+  ``eigh`` of the structure at every point) counted as bare solves.  Where the
   grid is small, also at 4x the points: the sweep's fixed cost and its cost
   per point against the eigen-solve's.  Cases: Table 4-3 wing speed sweep (Wagner, 53 points),
   Table 4-12 wing Mach sweep (indicial, 200 points), NREL 5-MW rotor-speed
@@ -89,6 +91,21 @@ def _grid_matrices(fl, case, vary, rng, points):
     return solved, solved[:points], result
 
 
+def _modal_matrices(fl, case, vary, rng, points):
+    """The standard-form structural matrices ``C(Omega) = L^-1 K(Omega) L^-T``
+    whose stacked ``eigh`` gives a rotating blade's modal basis at each grid
+    point on the modal route (a second eigen-solve per point, besides the
+    state matrix's), or ``None`` where the basis is fixed."""
+    model = fl._Sweep(case, vary, "modal", None).model
+    if model.fixed is not None or model.strips is None:
+        return None
+    values = np.linspace(*rng, points)
+    model.state_matrices(values)                    # sets up the standard form
+    _, C0, D, _, _ = model._standard
+    omegas = np.array([model.point(v)["omega"] for v in values])
+    return C0 + (omegas ** 2)[:, None, None] * D
+
+
 def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
     """The sweep against the bare eigen-solves of its matrices, best of
     ``repeat`` interleaved, and the median of the rounds' own ratios (each
@@ -102,10 +119,13 @@ def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
     # interleaved, so that the sweep and its bare solves see the same load
     # of a shared machine
     rounds = []
-    sweep, bare_grid, bare_all = interleaved_best_of([
-        lambda: fl.flutter(case, vary, rng, points),
-        lambda: [np.linalg.eig(A) for A in grid],
-        lambda: [np.linalg.eig(A) for A in solved]], repeat, rounds=rounds)
+    modal = _modal_matrices(fl, case, vary, rng, points)
+    bare = [lambda: fl.flutter(case, vary, rng, points),
+            lambda: [np.linalg.eig(A) for A in grid],
+            lambda: [np.linalg.eig(A) for A in solved]]
+    if modal is not None:
+        bare.append(lambda: np.linalg.eigh(modal))
+    sweep, bare_grid, bare_all, *bare_modal = interleaved_best_of(bare, repeat, rounds=rounds)
     paired = sorted(r[0] / r[1] for r in rounds)
     out = {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],
            "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
@@ -113,6 +133,8 @@ def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
            "ratio_grid_paired_median": paired[len(paired) // 2] if len(paired) % 2
            else 0.5 * (paired[len(paired) // 2 - 1] + paired[len(paired) // 2]),
            "critical": result.critical, "instability": result.instability}
+    if bare_modal:
+        out.update({"bare_modal_s": bare_modal[0], "ratio_grid_with_modal": sweep / (bare_grid + bare_modal[0])})
     if scale and points * scale <= 250:
         big = points * scale
         _, grid_big, _ = _grid_matrices(fl, case, vary, rng, big)
@@ -239,6 +261,9 @@ def main(argv=None):
               f"{r['bare_all_s'] * 1e3:.1f} ms (all); ratio {r['ratio_grid']:.2f} (grid), "
               f"{r['ratio_all']:.2f} (all) (target <= 1.5); median of the rounds' ratios "
               f"{r['ratio_grid_paired_median']:.2f} (grid); {r['instability']} at {r['critical']:.6g}")
+        if "bare_modal_s" in r:
+            print(f"    with the modal basis's eigen-solves ({r['bare_modal_s'] * 1e3:.1f} ms, a stacked eigh of the "
+                  f"structure at every point) counted as bare solves too: ratio {r['ratio_grid_with_modal']:.2f}")
         if "ratio_big" in r:
             print(f"    at {r['points_big']} points: ratio {r['ratio_big']:.2f} (grid); the sweep = "
                   f"{r['fixed_s'] * 1e3:.1f} ms fixed + {r['per_point_s'] * 1e6:.0f} us a point "
