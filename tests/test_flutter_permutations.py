@@ -1,5 +1,5 @@
 """The batched tracking's branch permutations (:func:`twbgen.flutter._track_grid`:
-stacked solves, :func:`_batched_assignments` (:func:`_step_costs`, :func:`_assignments`) with
+stacked solves, :func:`_screened_assignments` (single-precision products) with
 :func:`track` for the undecided steps), every branch, on the sweeps of
 ``bench/runtime.py``: the same as with the former costs (full MAC quotient,
 ``np.partition`` margin test, kept here as the reference) and, where no
@@ -102,9 +102,8 @@ def test_permutations_equal_former_costs(bench_grid, monkeypatch):
     def former_batched(prev_lam, lam, prod):
         return _former_assignments(_former_track_costs(*steps["last"])[0])
     monkeypatch.setattr(fl, "_step_products", products)
-    # no screen: every step to the (former) batched costs
-    monkeypatch.setattr(fl, "_screened_assignments", lambda prev_lam, lam, prod: np.full(prod.shape[:2], -1))
-    monkeypatch.setattr(fl, "_batched_assignments", former_batched)
+    # the former batched costs and margin test instead of the screen
+    monkeypatch.setattr(fl, "_screened_assignments", former_batched)
     raw_ref, perm_ref, _ = fl._track_grid(sweep, values, omega_ref=1.0)
     assert np.array_equal(raw, raw_ref)
     assert np.array_equal(perm, perm_ref)
@@ -150,35 +149,6 @@ def test_margin_test_equals_partition():
         other = rng.integers(c.shape[2])
         c[j, r, other] = c[j, r].min() + rng.choice([0.0, 0.5, 1.0, 2.0, 10.0]) * fl.TIE_MARGIN
         assert np.array_equal(fl._assignments(c.copy()), _former_assignments(c.copy()))
-
-
-def test_batched_assignments_equal_full_costs(bench_grid):
-    """:func:`_batched_assignments` (the MAC bound first, the full costs
-    only where it does not decide) chooses as :func:`_assignments` on the
-    full costs: on the bench grids, and where the distance term decides
-    (a second column given the best one's product, so that only the
-    eigenvalues tell them apart) or nearly does, at and around
-    ``TIE_MARGIN``."""
-    index, sweep, values, _ = bench_grid
-    lam, vec, prev_lam, prod = _grid_steps(sweep, values[:40])
-    full = fl._assignments(fl._step_costs(prev_lam, lam[1:], prod))
-    assert np.array_equal(fl._batched_assignments(prev_lam, lam[1:], prod.copy()), full)
-    rng = np.random.default_rng(2)
-    decided_by_distance = 0
-    for _ in range(100):
-        p = prod.copy()
-        j, r = rng.integers(p.shape[0]), rng.integers(p.shape[1])
-        best = int(np.argmax(np.abs(p[j, r])))
-        other = int(rng.integers(p.shape[2]))
-        if other == best:
-            continue
-        shrink = rng.choice([1.0, 1.0 - 1e-13, 1.0 - 1e-12, 1.0 - 1e-6])
-        p[j, r, other] = p[j, r, best] * shrink
-        expected = fl._assignments(fl._step_costs(prev_lam, lam[1:], p))
-        decided_by_distance += int(expected[j, 0] >= 0 and shrink == 1.0)
-        assert np.array_equal(fl._batched_assignments(prev_lam, lam[1:], p), expected)
-    if index != 1:      # Table 4-12: every step has repeated lag eigenvalues, undecided either way
-        assert decided_by_distance > 0      # the bound alone could not have decided those
 
 
 def test_screen_decides_as_the_double_costs(bench_grid):

@@ -4,7 +4,7 @@ Along the swept parameter P (``speed``, ``mach``, ``omega`` or ``inflow``) the
 eigenvalues of the aeroelastic state matrix are computed on a grid and
 tracked from point to point by eigenvector correlation (MAC assignment, not
 frequency sorting: modes cross); the grid is solved in stacked eigen-
-decompositions and its tracking decided in batches (:func:`_batched_assignments`),
+decompositions and its tracking decided in batches (:func:`_screened_assignments`),
 with :func:`track` deciding every step that is not certain there, so the
 branches are those of point-by-point tracking.  Where a complex pair turns
 into two real roots (or two real roots into a pair, or a pair into a real
@@ -258,20 +258,21 @@ SCREEN_MARGIN_PER_STATE = 16.0 * 2.0 ** -24
 
 
 def _screened_assignments(prev_lam, lam, prod32):
-    """The columns of :func:`_batched_assignments` for the steps that a
-    single-precision screen decides, ``-1`` rows for the others.
+    """The columns that :func:`_assignments` chooses on the double costs
+    (:func:`_step_costs`) for the steps that a single-precision screen
+    decides, ``-1`` rows for the others.
 
     ``prod32`` are the steps' eigenvector products in ``complex64``
-    (:func:`_step_products`; half the cost of the double ones).  As in
-    :func:`_batched_assignments`, every cost is at least ``1 - |prod|^2``;
-    per row, the column of least screened bound and its screened cost
-    (the distance term in double precision); a step is decided where each
-    row's column is distinct and every other column's bound exceeds that
-    cost by more than ``SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN``.  The
-    screened numbers are within half that margin of the double ones, so the
-    double costs of those steps have the same row minima, each farther than
-    ``TIE_MARGIN`` from the next: :func:`_batched_assignments` would choose
-    the same columns.  The other steps get the double products and it."""
+    (:func:`_step_products`; half the cost of the double ones).  Every
+    cost is at least ``1 - |prod|^2`` (its distance term is not negative);
+    per row, the column of least screened bound and its screened cost (the
+    distance term in double precision); a step is decided where each row's
+    column is distinct and every other column's bound exceeds that cost by
+    more than ``SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN``.  The screened
+    numbers are within half that margin of the double ones, so the double
+    costs of those steps have the same row minima, each farther than
+    ``TIE_MARGIN`` from the next: :func:`_assignments` would choose the
+    same columns, and :func:`track` too (their costs agree to ~1e-15)."""
     n = prod32.shape[1]
     lower = np.multiply(prod32.real, prod32.real)
     np.subtract(np.float32(1.0), lower, out=lower)
@@ -322,45 +323,6 @@ def _step_costs(prev_lam, lam, prod):
 def _distance_weight(prev_lam):
     """``0.1 / max(1, |lambda|max)`` of each step's first point."""
     return 0.1 / np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
-
-
-def _batched_assignments(prev_lam, lam, prod):
-    """``_assignments(_step_costs(prev_lam, lam, prod))``, the same columns,
-    without the full costs where the MAC alone shows the choice certain.
-
-    The costs' distance term is not negative, and rounding is monotone, so
-    every cost is at least its ``lower = (1 - Re(prod)^2) - Im(prod)^2``
-    (the cost's own operations without that term).  Per row, take the
-    column of least ``lower`` and its full cost (the operations of
-    :func:`_step_costs` on that entry alone, so the same number): when every
-    other column's ``lower`` exceeds that cost by more than ``TIE_MARGIN``,
-    the row's cheapest column is that one and each other column is farther
-    than the margin, which is what :func:`_assignments` certifies.  Steps
-    where a row fails that bound, or two rows choose one column, get the
-    full costs and :func:`_assignments` itself."""
-    lower = np.multiply(prod.real, prod.real)
-    np.subtract(1.0, lower, out=lower)
-    part = np.multiply(prod.imag, prod.imag)
-    lower -= part
-    best = np.argmin(lower, axis=2)                              # [step, row]
-    steps = np.arange(best.shape[0])[:, None]
-    lam_best = lam[steps, best]
-    prod_best = prod[steps, np.arange(best.shape[1])[None, :], best]
-    dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
-    cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None] + 1.0
-    cost_best -= prod_best.real * prod_best.real
-    cost_best -= prod_best.imag * prod_best.imag
-    np.subtract(lower, cost_best[:, :, None], out=part)
-    near = part <= TIE_MARGIN
-    ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
-    ordered = np.sort(best, axis=1)
-    ok &= np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
-    if ok.all():
-        return best
-    cols = best
-    rest = np.flatnonzero(~ok)
-    cols[rest] = _assignments(_step_costs(prev_lam[rest], lam[rest], prod[rest]))
-    return cols
 
 
 def _assignments(cost):
@@ -541,17 +503,19 @@ def _track_grid(sweep, values, omega_ref, progress=False):
         else:
             # the single-precision screen first, the double products and
             # costs for the steps it leaves
+            # the single-precision screen; the steps it leaves go to track()
+            # with their double products (a margin of 1e-12 instead of the
+            # screen's ~1e-5 decides almost none of them: their ties are
+            # exact, mostly a complex pair meeting the real axis)
             prev_lam, screen = _step_products(lam0, vec0, lam_next, vec_next, dtype=np.complex64)
             cols = _screened_assignments(prev_lam, lam_next, screen)
             left = np.flatnonzero(cols[:, 0] < 0)
             exact = {}
             if left.size:
                 firsts = np.stack([vec0 if jj == 0 else vec_next[jj - 1] for jj in left.tolist()])
-                prods = _exact_products(firsts, vec_next[left])
-                cols[left] = _batched_assignments(prev_lam[left], lam_next[left], prods)
-                exact = dict(zip(left.tolist(), prods))
+                exact = dict(zip(left.tolist(), _exact_products(firsts, vec_next[left])))
             # where every step collided (repeated lag eigenvalues) the next
-            # chunk goes to track() directly: the batched costs would not be used
+            # chunk goes to track() directly: the screen would not decide
             collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
         for jj in builtins.range(cols.shape[0]):
             j = first + jj
