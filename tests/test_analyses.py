@@ -155,10 +155,13 @@ def test_progress_updates_only_on_a_terminal(capsys, monkeypatch):
 @pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="glibc's allocator options")
 @pytest.mark.parametrize("env, faults_expected", [({}, False), ({"TWBGEN_MALLOC": "system"}, True)])
 def test_large_temporaries_reuse_their_pages(env, faults_expected):
-    """Importing twbgen keeps NumPy's large temporaries on the heap: a
-    Table 4-3 sweep repeated faults no fresh pages in (with glibc's defaults
-    about 450 a sweep, 0.8 ms of system time; the NREL 5-MW sweep 2400 and
-    4 ms); ``TWBGEN_MALLOC=system`` leaves the allocator alone."""
+    """Importing twbgen keeps NumPy's large temporaries on the heap: an
+    NREL 5-MW rotor-speed sweep repeated faults almost no fresh pages in
+    (measured 3 a sweep; with glibc's defaults about 1700 a sweep, 2400 and
+    4 ms of system time before the sweep's temporaries shrank on 2026-12-21;
+    the Table 4-3 sweep's temporaries now stay below glibc's adaptive mmap
+    threshold either way); ``TWBGEN_MALLOC=system`` leaves the allocator
+    alone."""
     import os
     import platform
     import subprocess
@@ -171,16 +174,16 @@ def test_large_temporaries_reuse_their_pages(env, faults_expected):
     code = ("import resource, importlib, twbgen\n"
             "from twbgen.case import example_path\n"
             "fl = importlib.import_module('twbgen.flutter')\n"
-            "case = twbgen.load_case(example_path('table_4_3_cas_m75'))\n"
-            "for _ in range(3): fl.flutter(case, 'speed', (20.0, 150.0), 53)\n"
+            "case = twbgen.load_case(example_path('nrel5mw_flutter'))\n"
+            "for _ in range(3): fl.flutter(case, 'omega', (1.5, 3.5), 41)\n"
             "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt\n"
-            "for _ in range(5): fl.flutter(case, 'speed', (20.0, 150.0), 53)\n"
+            "for _ in range(5): fl.flutter(case, 'omega', (1.5, 3.5), 41)\n"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - r0)")
     out = subprocess.run([sys.executable, "-c", code], env={**base, **env}, capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0, out.stderr
     faults = int(out.stdout.split()[-1]) / 5
     if faults_expected:
-        assert faults > 100               # measured: about 450 a sweep
+        assert faults > 100               # measured: about 1700 a sweep
     else:
-        assert faults < 20                # measured: 0
+        assert faults < 20                # measured: 3
