@@ -160,6 +160,37 @@ def speed_powers(model):
     return powers
 
 
+def coefficient_multiples(model):
+    """``(root, ratio)`` of each distinct coefficient (order of :func:`tables`):
+    ``c_k = ratio_k c_root`` exactly in the symbolic expressions, ``root`` the
+    first coefficient of that family (itself, ratio 1, for the first).
+
+    Jones's approximation of Wagner's function gives its two lag fields
+    coefficients in the constant ratios of its weights and decay rates
+    (``A = (0.165, 0.335)``, ``beta = (0.0455, 0.3)``, thesis 3-29): their
+    quadrature blocks are then constant multiples of each other, which the
+    rotating blade's strip sums compute once (``repeated_blocks`` of the
+    generated quadrature).  Candidates are the coefficients with the same
+    point factors and inputs (:func:`point_factors`); a ratio counts only
+    where the quotient of the two expressions cancels to a number."""
+    coeffs, _products, _terms = tables(model)
+    _inputs, _factors, entries = point_factors(model)
+    terms_of = [frozenset((f, m) for k2, f, m, _w in entries if k2 == k) for k in range(len(coeffs))]
+    roots, out = [], []
+    for k, e in enumerate(coeffs):
+        for j in roots:
+            if terms_of[j] != terms_of[k]:
+                continue
+            ratio = sp.cancel(e / coeffs[j])
+            if not ratio.free_symbols and ratio != 0:
+                out.append((j, float(ratio)))
+                break
+        else:
+            roots.append(k)
+            out.append((k, 1.0))
+    return out
+
+
 def _context(model):
     slots, _exprs, _syms = expressions(model)
     coeffs, products, terms = tables(model)
@@ -175,7 +206,7 @@ def _context(model):
                 slots=[dict(op=op, row_repr=repr(r), col_repr=repr(c)) for op, r, c in slots],
                 products=products, terms=terms, targets=tlist, first=first, extra=extra, operators=OUTPUT_NAMES,
                 lag_rows=LAG_ROWS, lag_cols=LAG_COLS,
-                speed_powers=speed_powers(model), lag_names=aero.lag_names(model), n_fields=len(aero.INDICIAL_FUNCTIONS),
+                speed_powers=speed_powers(model), multiples=coefficient_multiples(model), lag_names=aero.lag_names(model), n_fields=len(aero.INDICIAL_FUNCTIONS),
                 n_le=aero.INDICIAL_LAGS + 2, n_poles=aero.INDICIAL_LAGS)
 
 

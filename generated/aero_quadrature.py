@@ -16,6 +16,9 @@ tables (:class:`TermTables`), these functions do the sums.
   the grouped sums for several quadrature weights at once, into flat outputs;
 * ``shares_by_point(tables, c, B, w, active, lag0, shapes)``: the same, each
   point's share kept apart (compact columns and values).
+* ``distinct_shares_by_point(tables, c, B, w, active, lag0, shapes)``: the
+  same with the blocks that are constant multiples of others
+  (:func:`repeated_blocks`) computed once.
 """
 import numpy as np
 
@@ -25,8 +28,19 @@ class TermTables:
     from them: the output groups of ``targets``, the lag-decay flags, the
     products that fill each target, and the scatter indices already built."""
 
-    def __init__(self, operators, products, targets, first, extra, lag_rows, lag_cols):
+    def __init__(self, operators, products, targets, first, extra, lag_rows, lag_cols,
+                 multiple_of=None, multiple=None):
         self.operators, self.products, self.targets = operators, products, targets
+        # c[k] = multiple[k] c[multiple_of[k]] exactly (none known: each its own)
+        n = int(products[:, 0].max()) + 1 if len(products) else 0
+        self.multiple_of = np.arange(n) if multiple_of is None else np.asarray(multiple_of)
+        self.multiple = np.ones(n) if multiple is None else np.asarray(multiple, dtype=float)
+        # per product, what makes two products' blocks multiples of each other:
+        # (test, trial, derivative, every point, root coefficient), and its
+        # coefficient's ratio to the root (plain Python: a few blocks, looked
+        # up once per set of shares)
+        self.product_family = [tuple(row[1:].tolist()) + (int(self.multiple_of[row[0]]),) for row in products]
+        self.product_ratio = self.multiple[products[:, 0]].tolist() if len(products) else []
         self.first, self.extra, self.lag_rows, self.lag_cols = first, extra, lag_rows, lag_cols
         self.groups = tuple((int(np.searchsorted(targets[:, 0], k)),
                              int(np.searchsorted(targets[:, 0], k, side="right")))
@@ -235,20 +249,13 @@ def _share_plan(tables, live, N, lag0, shapes):
     return columns, filled
 
 
-def shares_by_point(tables, c, B, w, active, lag0, shapes):
-    """Each point's share of ``assemble_terms`` apart, compactly: ``(columns,
-    values)`` with ``values[p, n]`` point ``p``'s addition to entry
-    ``columns[n]`` of the outputs flattened one after another (order
-    ``OPERATORS``, ``shapes`` their shapes).  Only blocks that some product
-    with a nonzero coefficient fills are listed; ``columns`` has no repeats."""
-    N, P = B.shape[2], w.shape[0]
+def _point_outer_sums(tables, wc, B, filled, values):
+    """The blocks ``filled`` (each its products in order) point by point into
+    ``values[p, block, i, j]``: every block's first product written, its
+    further products added level by level (each level one broadcast product
+    over the blocks that have one, so the sums are in the order of the
+    products, as one add per product would give)."""
     products = tables.products
-    wc = c[products[:, 0]] * w
-    wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    live = np.any(wc != 0.0, axis=1).tolist()
-    columns, filled = _share_plan(tables, live, N, int(lag0), shapes)
-    if not columns:
-        return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
 
     def outer(qs, out=None):
         """The products' outer products ``[p, block, i, j]`` (einsum: one
@@ -259,14 +266,84 @@ def shares_by_point(tables, c, B, w, active, lag0, shapes):
         right = B[products[qs, 2], products[qs, 3]]
         return np.einsum("pni,pnj->pnij", left.transpose(2, 0, 1).copy(), right.transpose(2, 0, 1).copy(),
                          out=out)
-    # the blocks filled in one array ``[p, block, i, j]``: every block's first
-    # product written into it, its further products added level by level
-    # (each level one broadcast product over the blocks that have one, so
-    # the sums are in the order of the products, as one add per product
-    # would give)
-    values = np.empty((P, len(filled), N, N))
-    outer([products[0] for products in filled], out=values)
-    for level in range(1, max(len(products) for products in filled)):
-        blocks = [n for n, products in enumerate(filled) if len(products) > level]
+    outer([qs[0] for qs in filled], out=values)
+    for level in range(1, max(len(qs) for qs in filled)):
+        blocks = [n for n, qs in enumerate(filled) if len(qs) > level]
         values[:, blocks] += outer([filled[n][level] for n in blocks])
+    return values
+
+
+def _live_shares(tables, c, B, w, active, lag0, shapes):
+    """The weighted coefficients of the products and :func:`_share_plan` of
+    those with a nonzero one."""
+    products = tables.products
+    wc = c[products[:, 0]] * w
+    wc[~tables.every_point] *= np.asarray(active, dtype=bool)
+    live = np.any(wc != 0.0, axis=1).tolist()
+    return wc, _share_plan(tables, live, B.shape[2], int(lag0), shapes)
+
+
+def shares_by_point(tables, c, B, w, active, lag0, shapes):
+    """Each point's share of ``assemble_terms`` apart, compactly: ``(columns,
+    values)`` with ``values[p, n]`` point ``p``'s addition to entry
+    ``columns[n]`` of the outputs flattened one after another (order
+    ``OPERATORS``, ``shapes`` their shapes).  Only blocks that some product
+    with a nonzero coefficient fills are listed; ``columns`` has no repeats."""
+    N, P = B.shape[2], w.shape[0]
+    wc, (columns, filled) = _live_shares(tables, c, B, w, active, lag0, shapes)
+    if not columns:
+        return np.zeros(0, dtype=np.int64), np.zeros((P, 0))
+    values = _point_outer_sums(tables, wc, B, filled, np.empty((P, len(filled), N, N)))
     return np.concatenate(columns), values.reshape(P, len(filled) * N * N)
+
+
+def repeated_blocks(tables, filled):
+    """``(source, factor)`` of each block of ``filled`` (its products in
+    order, :func:`_share_plan`): the block is ``factor`` times the earlier
+    block ``source`` (``source`` itself, factor 1, where it is no multiple).
+
+    Exact in structure: the two blocks' products have the same test basis,
+    trial basis, span derivative and every-point flag, in the same order,
+    and coefficients that are constant multiples of the same coefficients
+    (``multiple_of``, from the symbolic expressions) by one ratio for all of
+    them (then, for every point, weight and trial function, each product of
+    one block is ``factor`` times the other's, and so are their sums).  E.g.
+    Jones's two Wagner lag fields: ``G`` blocks in the ratio of the weights,
+    ``Lam`` blocks in that of the decay rates, ``S1`` blocks repeated."""
+    family, ratio, seen, out = tables.product_family, tables.product_ratio, {}, []
+    for n, qs in enumerate(filled):
+        key = tuple(family[q] for q in qs)
+        ratios = [ratio[q] for q in qs]
+        if key in seen:
+            m, base = seen[key]
+            factors = {r / b for r, b in zip(ratios, base)}
+            if len(factors) == 1:
+                out.append((m, factors.pop()))
+                continue
+        else:
+            seen[key] = (n, ratios)
+        out.append((n, 1.0))
+    return out
+
+
+def distinct_shares_by_point(tables, c, B, w, active, lag0, shapes):
+    """:func:`shares_by_point` with the repeated blocks (:func:`repeated_blocks`)
+    computed once: ``(columns, values, sources)``, ``columns`` those of every
+    filled block, ``values[p, n]`` the blocks that are no multiple of an
+    earlier one only (in their order), ``sources[b] = (d, factor)``: block
+    ``b`` (of ``columns``, N*N entries each) is ``factor`` times block ``d``
+    of ``values``.  The same products as :func:`shares_by_point`'s for the
+    distinct blocks; the repeated ones from them, to round-off.  ``c`` must
+    keep the tables' multiples (``multiple_of``, ``multiple``): the model's
+    coefficients, whole rows of them possibly zeroed (those of one power of
+    the flow speed, say: a family shares its power)."""
+    N, P = B.shape[2], w.shape[0]
+    wc, (columns, filled) = _live_shares(tables, c, B, w, active, lag0, shapes)
+    if not columns:
+        return np.zeros(0, dtype=np.int64), np.zeros((P, 0)), []
+    repeats = repeated_blocks(tables, filled)
+    distinct = [n for n, (m, _) in enumerate(repeats) if m == n]
+    place = {n: d for d, n in enumerate(distinct)}
+    values = _point_outer_sums(tables, wc, B, [filled[n] for n in distinct], np.empty((P, len(distinct), N, N)))
+    sources = [(place[m], factor) for m, factor in repeats]
+    return np.concatenate(columns), values.reshape(P, len(distinct) * N * N), sources

@@ -27,7 +27,9 @@ Table-driven (plain NumPy, no compilation):
 * ``TARGETS[t] = (operator, row block, column block)``: the distinct blocks
   the slots add into, filled by the products ``FIRST[t]`` and ``EXTRA``;
 * ``assemble_terms(c, B, w, active, lag0, outs)``: the generic quadrature;
-  ``shares_by_point``: the same, each point's contribution kept apart;
+  ``shares_by_point``: the same, each point's contribution kept apart
+  (``distinct_shares_by_point``: the blocks that are constant multiples of
+  others, ``MULTIPLE_OF`` and ``MULTIPLE``, once);
   ``assemble_by_speed_power``: the same at U = 1, split by the power of U of
   each term (``SPEED_POWER``); ``flat_sums_by_speed_power``: the same for
   several quadrature weights at once, into flat outputs;
@@ -206,9 +208,16 @@ ENTRY_START = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16
 #: power of the flow speed U in each distinct coefficient (every one is
 #: homogeneous in U; ``-1`` would mark one that is not)
 SPEED_POWER = np.array([0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 1, ], dtype=np.int64)
+#: each distinct coefficient as a constant multiple of an earlier one,
+#: exactly in the symbolic expressions: ``c[k] = MULTIPLE[k] * c[MULTIPLE_OF[k]]``
+#: (``MULTIPLE_OF[k] = k``, ``MULTIPLE[k] = 1`` for the first of a family;
+#: ``derive/produce_aero.py``, ``coefficient_multiples``)
+MULTIPLE_OF = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 3, 3, 7, 7, 20, 21, 22, 23, 24, 25, 25, ], dtype=np.int64)
+MULTIPLE = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.165, 0.335, 0.165, 0.335, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 6.593406593406593, ])
 #: coefficient of each slot: an index into ``distinct_coefficients``
 SLOT_COEFFICIENT = PRODUCTS[TERMS[:, 3], 0]
-TABLES = _quadrature.TermTables(OPERATORS, PRODUCTS, TARGETS, FIRST, EXTRA, LAG_ROWS, LAG_COLS)
+TABLES = _quadrature.TermTables(OPERATORS, PRODUCTS, TARGETS, FIRST, EXTRA, LAG_ROWS, LAG_COLS,
+                                MULTIPLE_OF, MULTIPLE)
 
 
 def point_factors(rho, b, U, a, C, sinL, cosL):
@@ -371,6 +380,12 @@ def shares_by_point(c, B, w, active, lag0, shapes):
     """Each point's share of :func:`assemble_terms` apart, compactly
     (``aero_quadrature.shares_by_point``)."""
     return _quadrature.shares_by_point(TABLES, c, B, w, active, lag0, shapes)
+
+
+def distinct_shares_by_point(c, B, w, active, lag0, shapes):
+    """:func:`shares_by_point` with the blocks that are constant multiples of
+    others (``MULTIPLE``) computed once (``aero_quadrature.distinct_shares_by_point``)."""
+    return _quadrature.distinct_shares_by_point(TABLES, c, B, w, active, lag0, shapes)
 
 
 def coefficients_at_points(w, rho, b_q, U_q, a_q, C_q, sinL, cosL):

@@ -286,3 +286,59 @@ def test_grouped_assembly_is_the_assembly_of_each_group():
                                    np.ones(z.size, bool), 0, ref)
         for got, expected in zip(outs[d], ref):
             np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("model", ["wagner", "indicial"])
+def test_coefficient_multiples_hold_at_random_points(model):
+    """``c[k] = MULTIPLE[k] c[MULTIPLE_OF[k]]`` (derived symbolically,
+    ``produce_aero.coefficient_multiples``) against the numbers; Wagner's are
+    Jones's lag-field weights and decay rates (0.165, 0.335; 0.0455, 0.3)
+    on the circulatory damping coefficients, the indicial model has none
+    (its lag coefficients are per-point inputs)."""
+    kernel = KERNELS[model]
+    assert kernel.MULTIPLE_OF.shape == kernel.MULTIPLE.shape == (kernel.ENTRY_START.size,)
+    assert np.all(kernel.MULTIPLE_OF <= np.arange(kernel.MULTIPLE_OF.size))
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        args = random_point(model, rng)
+        c = kernel.distinct_coefficients(*args[:7], np.array([1.0] + args[7:]))
+        np.testing.assert_allclose(c, kernel.MULTIPLE * c[kernel.MULTIPLE_OF], rtol=1e-14, atol=0.0)
+    families = {k: (int(j), float(r)) for k, (j, r) in enumerate(zip(kernel.MULTIPLE_OF, kernel.MULTIPLE)) if j != k}
+    if model == "indicial":
+        assert families == {}
+    else:
+        assert families == {16: (3, 0.165), 17: (3, 0.335), 18: (7, 0.165), 19: (7, 0.335),
+                            26: (25, pytest.approx(0.3 / 0.0455, rel=1e-15))}
+
+
+@pytest.mark.parametrize("sinL, cosL", [(0.0, 1.0), (0.2, 0.98)])
+def test_distinct_shares_rebuild_every_share(sinL, cosL):
+    """``distinct_shares_by_point``: the blocks it keeps are bit for bit those
+    of ``shares_by_point``, the others ``factor`` times a kept one to
+    round-off, and the repeats are the structural ones (Jones's second lag
+    field's ``G`` and ``Lam`` blocks, the second lag row of ``S1``)."""
+    from twbgen.aero import operators as ao
+    z, w = gauss_points(9.0, 12)
+    B = ao._field_basis(None, "legendre", 4, z, 9.0)
+    N, nl = B.shape[2], len(aero_wagner.LAGS)
+    shapes = ao.operator_shapes(N, nl)
+    rng = np.random.default_rng(13)
+    c = aero_wagner.coefficients_at_points(w, 1.1, 0.5 + 0.02 * z, np.ones(z.size), -0.2 + 0.01 * z,
+                                           rng.uniform(5.0, 6.5, z.size), sinL, cosL)
+    for kept in (np.ones(c.shape[0], bool), aero_wagner.SPEED_POWER == 1):
+        ck = np.where(kept[:, None], c, 0.0)
+        active = np.ones(z.size, bool)
+        active[2] = False
+        columns, values = aero_wagner.shares_by_point(ck, B, w, active, 1, shapes)
+        same, distinct, sources = aero_wagner.distinct_shares_by_point(ck, B, w, active, 1, shapes)
+        np.testing.assert_array_equal(same, columns)
+        blocks = values.reshape(z.size, -1, N * N)
+        kept_blocks = distinct.reshape(z.size, -1, N * N)
+        assert len(sources) == blocks.shape[1] and sorted({d for d, _ in sources}) == list(range(kept_blocks.shape[1]))
+        for n, (d, factor) in enumerate(sources):
+            if factor == 1.0 and [s for s, _ in sources].index(d) == n:
+                np.testing.assert_array_equal(kept_blocks[:, d], blocks[:, n])
+            np.testing.assert_allclose(factor * kept_blocks[:, d], blocks[:, n], rtol=1e-15,
+                                       atol=1e-15 * np.abs(blocks[:, n]).max())
+        ratios = sorted({round(f, 12) for _, f in sources} - {1.0})
+        assert ratios == [round(0.335 / 0.165, 12), round(0.3 / 0.0455, 12)]

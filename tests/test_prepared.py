@@ -248,3 +248,49 @@ def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
     single = model.state_matrices(values[7:8])
     assert np.array_equal(model.state_matrices(values), grid)
     assert np.array_equal(model.state_matrices(values[7:8]), single)
+
+
+def _full_strip_sums(model, omegas, inflows, U):
+    """The strip sums with every U-linear block of ``T1`` (no repeats
+    folded): ``T0 + inflow^2 T2 + Omega^2 T2r + U @ T1`` added block by
+    block, ``T1`` from ``aero_wagner.shares_by_point``."""
+    import math
+    from twbgen.aero import operators as aero_ops
+    from twbgen_generated import aero_wagner
+    P, N, aero = model.z.size, model.N, model.case.aero
+    c = aero_wagner.coefficients_at_points(model.w, aero.density, model.b_q, np.ones(P), model.a_q,
+                                           model._wagner_lift_slopes(), math.sin(model.sweep), math.cos(model.sweep))
+    c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
+    B = aero_ops._field_basis(model.B_aero, model.basis_kind, N, model.z, model.length)
+    used, T1 = aero_wagner.shares_by_point(c, B, model.w, np.ones(P, bool), 0, model.strips["shapes"])
+    flat = np.tile(model.strips["T0"], (len(omegas), 1))
+    for sl, T2, T2r in model.strips["square"]:
+        flat[:, sl] += inflows[:, None] ** 2 * T2 + omegas[:, None] ** 2 * T2r
+    flat[:, used] += U @ T1
+    return flat
+
+
+@pytest.mark.parametrize("name, N", [("nrel5mw_flutter", 12), ("table_4_8_blade_m75", 9)])
+def test_strip_sums_fold_the_repeated_lag_field_blocks(name, N):
+    """The rotating blade's U-linear strip pieces hold 8 of the 12 blocks:
+    Jones's second lag field's ``G`` blocks are 0.335/0.165 times the
+    first's, its ``Lam`` block 0.3/0.0455 times the first's, ``S1``'s second
+    lag row the first's (found in the term tables, not in the numbers);
+    the sums with them folded in equal the full ``U @ T1`` to round-off."""
+    case = twbgen.load_case(example_path(name))
+    model = AeroelasticModel(case, "omega")
+    pieces = model.strips
+    assert model.N == N and pieces["T1"].shape == (model.z.size, 8 * N * N)
+    G, Lam = 0.335 / 0.165, 0.3 / 0.0455
+    expected = [(0, 1.0), (1, 1.0), (2, 1.0), (3, 1.0), (4, 1.0), (4, G), (5, 1.0), (5, G),
+                (6, 1.0), (6, 1.0), (7, 1.0), (7, Lam)]
+    assert [b[0] for b in pieces["blocks"]] == ["Ca"] * 4 + ["G"] * 4 + ["S1"] * 2 + ["Lam"] * 2
+    assert [d for d, _ in pieces["sources"]] == [d for d, _ in expected]
+    np.testing.assert_allclose([f for _, f in pieces["sources"]], [f for _, f in expected], rtol=1e-15)
+    omegas = np.linspace(1.0, 12.0, 41)
+    inflows = np.linspace(0.0, 30.0, 41)
+    U = np.sqrt(inflows[:, None] ** 2 + (omegas[:, None] * (case.operating.hub_radius + model.z)) ** 2)
+    full = _full_strip_sums(model, omegas, inflows, U)
+    for k in (41, 1):
+        got = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k], model._sums_workspace(pieces, k))
+        assert np.abs(got - full[:k]).max() <= 1e-14 * np.abs(full[:k]).max()

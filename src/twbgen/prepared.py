@@ -230,7 +230,10 @@ class AeroelasticModel:
 
         is one matrix-vector product in the strips plus fixed matrices.  The
         sums are the operators' parts by power of U (weights ``w`` and
-        ``w r^2``), the U-linear pieces each strip's share of the U^1 part."""
+        ``w r^2``), the U-linear pieces each strip's share of the U^1 part:
+        ``T1`` holds the blocks that are no constant multiple of another,
+        ``sources[block] = (column block of T1, factor)`` every block
+        (``aero_quadrature.distinct_shares_by_point``)."""
         aero = self.case.aero
         P, N = self.z.size, self.N
         r = self.case.operating.hub_radius + self.z
@@ -247,7 +250,9 @@ class AeroelasticModel:
         T0, T2, T2r = aero_wagner.flat_sums_by_speed_power(c, B, (self.w, self.w * r * r), active, 0,
                                                             ((0, 0), (2, 0), (2, 1)), shapes)
         c = np.where((aero_wagner.SPEED_POWER == 1)[:, None], c, 0.0)
-        used, T1 = aero_wagner.shares_by_point(c, B, self.w, active, 0, shapes)
+        # the U-linear shares of the blocks that are no constant multiple of
+        # another (Jones's two lag fields: ``repeated_blocks``) only
+        used, T1, sources = aero_wagner.distinct_shares_by_point(c, B, self.w, active, 0, shapes)
         gram = (B[2, 0] * self.w) @ B[2, 0].T
         template = aero_ops.operators_from_flat(T0, N, tuple(f"wagner.{n}" for n in aero_wagner.LAGS),
                                                 aero_ops.lag_gram(gram, len(aero_wagner.LAGS)), np.zeros(P, bool))
@@ -262,7 +267,7 @@ class AeroelasticModel:
         ops = np.searchsorted(starts, firsts, side="right") - 1
         rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
         blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
-        return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks,
+        return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks, "sources": sources,
                 "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": template}
 
     def _strip_operators(self, pieces, omega, inflow, U):
@@ -560,15 +565,17 @@ class AeroelasticModel:
 
     def _new_workspace(self, pieces, k):
         """``(flat, linear, adds, ops)`` at ``k`` points: the flat sums, the
-        U-linear product ``U @ T1``, the adds of :meth:`_linear_adds` as
-        ``(target, source)`` views of them (the same element-wise additions)
+        U-linear product ``U @ T1`` (its distinct blocks), the adds of
+        :meth:`_linear_adds` as ``(target, source, factor, scratch)``, views
+        of them and a buffer for ``factor * source`` where the factor is not 1,
         and the operators as ``[point, rows, cols]`` views of the sums."""
         flat, linear = np.empty((k, pieces["T0"].size)), np.empty((k, pieces["T1"].shape[1]))
         N, adds = self.N, []
-        for (a, b), grid, (rows, cols), columns in self._linear_adds(pieces):
+        for (a, b), grid, (rows, cols), columns, factor in self._linear_adds(pieces):
             target = flat[:, a:b].reshape((k,) + grid)[:, rows, :, cols, :]
             source = linear[:, columns].reshape(k, rows.stop - rows.start, cols.stop - cols.start, N, N)
-            adds.append((target, source.transpose(0, 1, 3, 2, 4)))
+            source = source.transpose(0, 1, 3, 2, 4)
+            adds.append((target, source, factor, None if factor == 1.0 else np.empty(source.shape)))
         ops = {name: flat[:, a:b].reshape((k,) + tuple(shape))
                for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
         return flat, linear, adds, ops
@@ -591,42 +598,58 @@ class AeroelasticModel:
         for sl, T2, T2r in pieces["square"]:
             flat[:, sl] += in2 * T2 + om2 * T2r
         np.matmul(U, pieces["T1"], out=linear)
-        for target, source in adds:
-            target += source
+        for target, source, factor, scratch in adds:
+            if scratch is None:
+                target += source
+            else:
+                target += np.multiply(source, factor, out=scratch)
         return flat
 
     def _linear_adds(self, pieces):
         """Where :meth:`_strip_sums` adds the U-linear blocks (``pieces["blocks"]``,
-        the N x N runs of ``T1``'s columns): per operator, a grid of block
-        rows and columns that its consecutive blocks fill row by row is one
-        add (``(start, stop)`` of the operator in the flat pieces, its shape
-        as ``(block rows, N, block columns, N)``, the grid's row and column
-        slices, ``T1``'s columns), other blocks one add each.  The same
-        element-wise additions as one add per block; built at first use."""
+        each ``factor`` times an N x N run of ``T1``'s columns,
+        ``pieces["sources"]``): per operator and factor, a grid of block
+        rows and columns that consecutive blocks of ``T1`` fill row by row is
+        one add (``(start, stop)`` of the operator in the flat pieces, its
+        shape as ``(block rows, N, block columns, N)``, the grid's row and
+        column slices, ``T1``'s columns, the factor), other blocks one add
+        each.  The same element-wise additions as one add per block; built
+        at first use."""
         if self._adds is None:
             N, adds, i = self.N, [], 0
             spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
-            blocks = pieces["blocks"]
+            blocks, sources = pieces["blocks"], pieces["sources"]
             while i < len(blocks):
                 name = blocks[i][0]
                 j = i
                 while j < len(blocks) and blocks[j][0] == name:
                     j += 1
-                cells = [(row // N, col // N) for _, row, col in blocks[i:j]]
-                rows = sorted({r for r, _ in cells})
-                cols = sorted({c for _, c in cells})
                 a, b, shape = spans[name]
                 grid = (shape[0] // N, N, shape[1] // N, N)
-                if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
-                        and cols == list(range(cols[0], cols[-1] + 1)):
-                    adds.append(((a, b), grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
-                                 slice(i * N * N, j * N * N)))
-                else:
-                    adds.extend(((a, b), grid, (slice(r, r + 1), slice(c, c + 1)),
-                                 slice((i + n) * N * N, (i + n + 1) * N * N)) for n, (r, c) in enumerate(cells))
+                for factor in dict.fromkeys(f for _, f in sources[i:j]):
+                    run = [n for n in range(i, j) if sources[n][1] == factor]
+                    adds.extend(self._block_grid_adds((a, b), grid, [blocks[n] for n in run],
+                                                      [sources[n][0] for n in run], factor))
                 i = j
             self._adds = adds
         return self._adds
+
+    def _block_grid_adds(self, span, grid, blocks, columns, factor):
+        """The adds of :meth:`_linear_adds` for one operator's ``blocks``
+        with one ``factor``, from the column blocks ``columns`` of ``T1``:
+        one add where they fill a grid row by row from consecutive column
+        blocks, else one per block."""
+        N = self.N
+        cells = [(row // N, col // N) for _, row, col in blocks]
+        rows = sorted({r for r, _ in cells})
+        cols = sorted({c for _, c in cells})
+        if cells == [(r, c) for r in rows for c in cols] and rows == list(range(rows[0], rows[-1] + 1)) \
+                and cols == list(range(cols[0], cols[-1] + 1)) \
+                and columns == list(range(columns[0], columns[0] + len(columns))):
+            return [(span, grid, (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)),
+                     slice(columns[0] * N * N, (columns[-1] + 1) * N * N), factor)]
+        return [(span, grid, (slice(r, r + 1), slice(c, c + 1)), slice(d * N * N, (d + 1) * N * N), factor)
+                for (r, c), d in zip(cells, columns)]
 
     def _strip_slices(self, pieces):
         """``(start, stop, shape)`` of each operator in the flat strip pieces."""
