@@ -464,3 +464,11 @@ def test_cg_offset_needs_edge_inertia_with_all_unknowns(tmp_path):
     assert modes(ok).frequencies_hz[0] > 0
     flap_torsion = edit(text, "structure", 'dofs = "flap-torsion"')
     assert load_case(write(tmp_path, flap_torsion)).structure.sections.edge_inertia is None
+
+
+def test_section_keys_index_equals_schema_scan():
+    """The keys-by-section index built at import lists each section's keys
+    as a scan of the schema does, in the same order."""
+    from twbgen.case import SCHEMA, _section_keys
+    for section in {key.section for key in SCHEMA.values()} | {"no.such.section"}:
+        assert _section_keys(section) == tuple(k for k in SCHEMA if SCHEMA[k].section == section)

@@ -869,8 +869,22 @@ def _choices(choices) -> str:
     return " | ".join(repr(c) for c in choices)
 
 
+def _keys_by_section():
+    """The schema's keys grouped by their section, in schema order: built
+    once at import (the schema is fixed), so that each case build looks its
+    sections' keys up instead of scanning every key's name again."""
+    sections: dict[str, list[str]] = {}
+    for k in SCHEMA:
+        sections.setdefault(SCHEMA[k].section, []).append(k)
+    return {section: tuple(keys) for section, keys in sections.items()}
+
+
+_SECTION_KEYS = _keys_by_section()
+
+
 def _section_keys(section: str):
-    return [k for k in SCHEMA if SCHEMA[k].section == section]
+    """The keys of ``section`` in schema order (``()`` if it has none)."""
+    return _SECTION_KEYS.get(section, ())
 
 
 def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None,
