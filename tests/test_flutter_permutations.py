@@ -279,3 +279,58 @@ def test_pair_turning_into_a_real_root_and_another_pairs_member(rows, order):
     cols = fl.branch_assignment(prev, lam, cost)
     assert lam[cols[list(prev).index(a)]] == r
     assert cost[np.arange(3), cols].sum() == pytest.approx(1.2)
+
+
+def _partner_cases():
+    """Eigenvalue sets: conjugate pairs and real roots (an involution), a
+    repeated real root, a complex value without its conjugate and a
+    repeated pair (no involution)."""
+    pair = [1.0 + 2.0j, 1.0 - 2.0j]
+    return [np.array(pair + [-0.5, -3.0 + 1.0j, -3.0 - 1.0j, 0.0]),
+            np.array(pair + [-0.5, -0.5, 2.0]),
+            np.array(pair + [4.0 + 1.0j, -0.5, 2.0]),
+            np.array(pair + pair + [-0.5])]
+
+
+@pytest.mark.parametrize("values", _partner_cases())
+def test_stacked_partners_are_the_per_set_ones_in_any_order(values):
+    """The partners computed once per point (:func:`_stacked_conjugate_partners`)
+    and carried to the branches' order (:func:`_permuted_partners`) equal
+    :func:`_conjugate_partners` of the permuted values, ``None`` included."""
+    rng = np.random.default_rng(7)
+    stacked = fl._stacked_conjugate_partners(np.stack([values, values[::-1]]))
+    for row, vals in zip(stacked, (values, values[::-1])):
+        for _ in range(6):
+            order = rng.permutation(vals.size)
+            expected = fl._conjugate_partners(vals[order])
+            got = fl._permuted_partners(row, order)
+            if expected is None:
+                assert got is None
+            else:
+                np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("name, vary, rng, points", [
+    ("table_4_3_cas_m75", "speed", (20.0, 150.0), 53),
+    ("table_4_8_blade_m75", "omega", (1.0, 12.0), 41),
+    ("nrel5mw_flutter", "omega", (1.5, 3.5), 41)])
+def test_grid_partners_equal_the_per_step_ones(name, vary, rng, points, monkeypatch):
+    """The tracking's undecided steps get the conjugate partners of their
+    rows and columns from one computation per point; they are those of
+    :func:`_conjugate_partners` on the step's own rows and columns."""
+    steps = []
+    original = fl.branch_assignment
+
+    def checked(prev_lam, lam, cost, mirrors=None):
+        assert mirrors is not None
+        for got, values in zip(mirrors, (prev_lam, lam)):
+            expected = fl._conjugate_partners(values)
+            assert (got is None) == (expected is None)
+            if expected is not None:
+                np.testing.assert_array_equal(got, expected)
+        steps.append(1)
+        return original(prev_lam, lam, cost, mirrors)
+
+    monkeypatch.setattr(fl, "branch_assignment", checked)
+    twbgen.flutter(twbgen.load_case(example_path(name)), vary, rng, points)
+    assert steps

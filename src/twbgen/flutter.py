@@ -359,11 +359,13 @@ def track(prev_lam, prev_vec, lam, vec):
     return lam[cols], vec[:, cols]
 
 
-def branch_assignment(prev_lam, lam, cost):
+def branch_assignment(prev_lam, lam, cost, mirrors=None):
     """:func:`assignment` of the branches ``prev_lam`` (rows of ``cost``) to
     the eigenvalues ``lam`` (its columns), its exact ties between an
-    assignment and its complex conjugate decided by :func:`_conjugate_ties`."""
-    return _conjugate_ties(prev_lam, lam, assignment(cost), cost)
+    assignment and its complex conjugate decided by :func:`_conjugate_ties`
+    (``mirrors``: the conjugate partners of the rows and of the columns,
+    :func:`_conjugate_partners` of each, if known)."""
+    return _conjugate_ties(prev_lam, lam, assignment(cost), cost, mirrors)
 
 
 def _conjugate_partners(values):
@@ -378,7 +380,38 @@ def _conjugate_partners(values):
     return partner
 
 
-def _conjugate_ties(prev_lam, lam, cols, cost):
+def _stacked_conjugate_partners(values):
+    """:func:`_conjugate_partners` of every row of ``values[point, k]`` at
+    once (the same comparisons, one stacked call): ``[point, k]``, a row of
+    ``-1`` where that is ``None``.  The tracking computes them once per
+    point of its undecided steps: a point's partners serve as the columns'
+    of the step into it and, through :func:`_permuted_partners`, as the
+    rows' of the step out of it."""
+    n = values.shape[1]
+    own = np.arange(n)
+    match = values[:, :, None] == np.conj(values)[:, None, :]
+    partner = np.where(values.imag == 0.0, own, np.argmax(match, axis=2))
+    ok = np.take_along_axis(match, partner[:, :, None], axis=2).all(axis=(1, 2))
+    ok &= (np.take_along_axis(partner, partner, axis=1) == own).all(axis=1)
+    partner[~ok] = -1
+    return partner
+
+
+def _permuted_partners(partner, order):
+    """:func:`_conjugate_partners` of ``values[order]`` from ``partner``,
+    those of ``values`` (``None`` where that is ``-1``, not an involution).
+    Where the partners are an involution every complex value's conjugate is
+    unique (a repeated complex value makes them none), so they do not
+    depend on the order: the partner of ``order[r]`` sits at row
+    ``order^-1[partner[order[r]]]``."""
+    if partner[0] < 0:
+        return None
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(order.size)
+    return inverse[partner[order]]
+
+
+def _conjugate_ties(prev_lam, lam, cols, cost, mirrors=None):
     """The assignment ``cols`` of the rows ``prev_lam`` to the columns ``lam``,
     or its mirror image, chosen one way where both are optimal.
 
@@ -398,8 +431,9 @@ def _conjugate_ties(prev_lam, lam, cols, cost):
     again keeps its order.  Nothing changes where the mirror is the
     assignment itself (every step decided without a tie), where the costs
     are not symmetric (a complex matrix) or where repeated eigenvalues make
-    the choice ambiguous."""
-    row_mirror, col_mirror = _conjugate_partners(prev_lam), _conjugate_partners(lam)
+    the choice ambiguous.  ``mirrors``: :func:`_conjugate_partners` of
+    ``prev_lam`` and of ``lam``, if known."""
+    row_mirror, col_mirror = mirrors or (_conjugate_partners(prev_lam), _conjugate_partners(lam))
     if row_mirror is None or col_mirror is None:
         return cols
     mirrored = col_mirror[cols[row_mirror]]
@@ -517,6 +551,7 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the screen would not decide
             collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
+        partners = _undecided_partners(raw, first, cols[:, 0] < 0)
         for jj in builtins.range(cols.shape[0]):
             j = first + jj
             if cols[jj, 0] >= 0:
@@ -526,7 +561,9 @@ def _track_grid(sweep, values, omega_ref, progress=False):
                 prev_vec = last[1] if j < start else vec_c[j - start]
                 cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
                                    vec_c[j + 1 - start], exact[jj][perm[j]])
-                perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost)
+                col_mirror = partners[j + 1] if partners[j + 1][0] >= 0 else None
+                mirrors = (_permuted_partners(partners[j], perm[j]), col_mirror)
+                perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost, mirrors)
         if first_unstable is None:
             bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
             if bad.any():
@@ -543,6 +580,18 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     if progress:
         _progress.finish()
     return raw, perm, kept_vec
+
+
+def _undecided_partners(raw, first, undecided):
+    """The conjugate partners (:func:`_stacked_conjugate_partners`, raw
+    order) of both points of every step ``first + jj`` that ``undecided``
+    leaves to :func:`track`, by point: one stacked call for a chunk instead
+    of two per step."""
+    steps = first + np.flatnonzero(undecided)
+    points = np.union1d(steps, steps + 1)
+    if not points.size:
+        return {}
+    return dict(zip(points.tolist(), _stacked_conjugate_partners(raw[points])))
 
 
 # Refinement of the critical point (:func:`_secant_critical`): the critical
