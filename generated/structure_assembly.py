@@ -141,7 +141,7 @@ def _coefficients(coefficients, a, inertia, cf, Omega):
     rest), from the first point's on scalars, several times cheaper than on
     arrays, the same for every point."""
     cf = np.asarray(cf, dtype=float)
-    if a.shape[0] > 1 and np.all(a == a[:1]) and np.all(inertia == inertia[:1]) and np.all(cf == cf[:1]):
+    if a.shape[0] > 1 and (a == a[:1]).all() and (inertia == inertia[:1]).all() and (cf == cf[:1]).all():
         return np.repeat(coefficients(a[0], inertia[0], cf[0], Omega)[:, None], a.shape[0], axis=1)
     return coefficients(a, inertia, cf, Omega)
 
@@ -153,7 +153,7 @@ def _first_blocks(test, trial, c, B, w):
     warping): with finite trial functions and weights their products are
     +-0, and a sum that starts at +0 (the zeroed outputs) is not changed by
     adding +-0, so the operators are the same, bit for bit."""
-    live = np.any(c != 0.0, axis=1)
+    live = (c != 0.0).any(axis=1)
     if live.all() or not (np.isfinite(B).all() and np.isfinite(w).all()):
         return np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
     rows = np.flatnonzero(live)

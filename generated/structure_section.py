@@ -23,10 +23,14 @@ def _shape(*args):
     return np.broadcast(*(np.asarray(x, dtype=float) for x in args)).shape
 
 
+# rows and columns of the strictly lower triangle of ``a[8, 8]``
+_LOWER_ROWS, _LOWER_COLS = np.tril_indices(8, -1)
+
+
 def _symmetrize(a):
-    for i in range(8):
-        for j in range(i):
-            a[..., i, j] = a[..., j, i]
+    """The lower triangle copied from the upper one (entry for entry, one
+    indexed assignment instead of one per entry)."""
+    a[..., _LOWER_ROWS, _LOWER_COLS] = a[..., _LOWER_COLS, _LOWER_ROWS]
     return a
 
 

@@ -180,7 +180,7 @@ class _Sweep:
                 except np.linalg.LinAlgError as exc1:
                     raise NumericalError(f"eigen-solver failed at {self.vary} = {value:g}: {exc1}") from exc1
             raise NumericalError(f"eigen-solver failed: {exc}") from exc
-        finite = np.all(np.isfinite(lam), axis=1)
+        finite = np.isfinite(lam).all(axis=1)
         if not finite.all():
             raise NumericalError(f"non-finite eigenvalues at {self.vary} = {values[int(np.argmin(finite))]:g}")
         if lam.dtype.kind != "c":      # every eigenvalue real at every point
@@ -288,7 +288,7 @@ def _screened_assignments(prev_lam, lam, prod32):
     near = lower <= cost_best[:, :, None].astype(np.float32)
     ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
     ordered = np.sort(best, axis=1)
-    ok &= np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     best[~ok] = -1
     return best
 
@@ -337,7 +337,7 @@ def _assignments(cost):
     row's next column is farther than the margin."""
     cols = np.argmin(cost, axis=2)
     ordered = np.sort(cols, axis=1)
-    ok = np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    ok = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     if cost.shape[2] > 1 and ok.any():
         sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
         near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= TIE_MARGIN
@@ -387,12 +387,15 @@ def _stacked_conjugate_partners(values):
     point of its undecided steps: a point's partners serve as the columns'
     of the step into it and, through :func:`_permuted_partners`, as the
     rows' of the step out of it."""
-    n = values.shape[1]
+    points, n = values.shape
     own = np.arange(n)
     match = values[:, :, None] == np.conj(values)[:, None, :]
-    partner = np.where(values.imag == 0.0, own, np.argmax(match, axis=2))
-    ok = np.take_along_axis(match, partner[:, :, None], axis=2).all(axis=(1, 2))
-    ok &= (np.take_along_axis(partner, partner, axis=1) == own).all(axis=1)
+    partner = np.where(values.imag == 0.0, own, match.argmax(axis=2))
+    # a real value matches itself, a complex one its first match if it has
+    # one: every value's partner matches it where every row has a match
+    ok = match.any(axis=2).all(axis=1)
+    flat = (partner + n * np.arange(points)[:, None]).ravel()    # partner[p, partner[p, k]]
+    ok &= (partner.ravel()[flat].reshape(points, n) == own).all(axis=1)
     partner[~ok] = -1
     return partner
 
@@ -461,7 +464,7 @@ def assignment(cost):
     solver is not needed."""
     cols = np.argmin(cost, axis=1)
     ordered = np.sort(cols)
-    if np.all(ordered[1:] != ordered[:-1]):
+    if (ordered[1:] != ordered[:-1]).all():
         return cols
     return linear_sum_assignment(cost)[1]
 
@@ -550,7 +553,7 @@ def _track_grid(sweep, values, omega_ref, progress=False):
                 exact = dict(zip(left.tolist(), _exact_products(firsts, vec_next[left])))
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the screen would not decide
-            collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
+            collided = cols.shape[0] > 1 and bool((cols[:, 0] < 0).all())
         partners = _undecided_partners(raw, first, cols[:, 0] < 0)
         for jj in builtins.range(cols.shape[0]):
             j = first + jj
@@ -565,7 +568,7 @@ def _track_grid(sweep, values, omega_ref, progress=False):
                 mirrors = (_permuted_partners(partners[j], perm[j]), col_mirror)
                 perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost, mirrors)
         if first_unstable is None:
-            bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
+            bad = (lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref)).any(axis=1)
             if bad.any():
                 first_unstable = start + int(np.argmax(bad))
                 for j in (first_unstable - 1, first_unstable):
@@ -588,9 +591,11 @@ def _undecided_partners(raw, first, undecided):
     leaves to :func:`track`, by point: one stacked call for a chunk instead
     of two per step."""
     steps = first + np.flatnonzero(undecided)
-    points = np.union1d(steps, steps + 1)
-    if not points.size:
+    if not steps.size:
         return {}
+    involved = np.zeros(raw.shape[0], dtype=bool)
+    involved[steps] = involved[steps + 1] = True
+    points = np.flatnonzero(involved)
     return dict(zip(points.tolist(), _stacked_conjugate_partners(raw[points])))
 
 
@@ -707,7 +712,7 @@ def _bordered_solve(A, x, lam, c, dA=None):
     if dA is not None:
         rhs[:n, 1] = -(dA @ x)
     sol = _solve_small(M, rhs)
-    if sol is None or not np.all(np.isfinite(sol)):
+    if sol is None or not np.isfinite(sol).all():
         return None
     return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
 
@@ -730,7 +735,7 @@ def _eigenpair_near(A, shift, start, omega_ref, dA=None):
         if x is None:
             return None
         x /= _norm(x)
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         return None
     lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
     c = x.copy()                                   # c^H x = 1
@@ -898,7 +903,7 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     critical = None
     mags = np.abs(tracked)
     unstable = growth > GROWTH_TOL * np.maximum(mags, omega_ref)
-    steps = np.flatnonzero(np.any(~unstable[:-1] & unstable[1:], axis=1))
+    steps = np.flatnonzero((~unstable[:-1] & unstable[1:]).any(axis=1))
     if steps.size:
         i = int(steps[0])
         crossing = np.flatnonzero(~unstable[i] & unstable[i + 1])

@@ -340,7 +340,7 @@ class AeroelasticModel:
         structure and the kinematic identity, the U^d parts (d > 0) alone and
         scaled by ``U_ref^d``; one factorization for the three."""
         parts = self._wagner_parts()
-        if any(np.any(ops.Ma) or np.any(ops.S2) for ops in parts[1:]):
+        if any(ops.Ma.any() or ops.S2.any() for ops in parts[1:]):
             return None      # a U-dependent left-hand side: no affine split
         if self.route == "modal":
             shapes, (Ms, Gs, Ks) = self.shapes, self.projected

@@ -106,7 +106,7 @@ def box_sections(case, z):
     beta = math.radians(box.pretwist_tip_deg) * eta
     materials = (mat.E1, mat.E2, mat.G12, mat.G13, mat.G23, mat.nu12, mat.density)
     geometry = [np.asarray(x, dtype=float) for x in (theta, h, l, d, beta)]
-    if z.size and all(x.ndim == 0 or bool(np.all(x == x.flat[0])) for x in geometry):
+    if z.size and all(x.ndim == 0 or bool((x == x.flat[0]).all()) for x in geometry):
         # a uniform box: one section on plain floats (the generated function's
         # cost is its operation count, not the number of points)
         a, inertia = section(*(float(x.flat[0]) for x in geometry), *materials)
