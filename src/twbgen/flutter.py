@@ -554,10 +554,11 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the screen would not decide
             collided = cols.shape[0] > 1 and bool((cols[:, 0] < 0).all())
-        partners = _undecided_partners(raw, first, cols[:, 0] < 0)
-        for jj in builtins.range(cols.shape[0]):
+        undecided = cols[:, 0] < 0
+        partners = _undecided_partners(raw, first, undecided)
+        for jj, left_to_track in enumerate(undecided.tolist()):    # Python bools: no scalar per step
             j = first + jj
-            if cols[jj, 0] >= 0:
+            if not left_to_track:
                 perm[j + 1] = cols[jj][perm[j]]
             else:      # :func:`track` itself, on the branches in their order (its
                 # product of the eigenvectors is the batched one, rows permuted)
@@ -682,12 +683,13 @@ def _norm(x):
     return math.sqrt(x.real.dot(x.real) + x.imag.dot(x.imag))
 
 
-def _solve_small(A, b):
+def _solve_small(A, b, overwrite=False):
     """``A^-1 b`` for a small complex ``A`` (LAPACK's ``zgesv``, as
     ``numpy.linalg.solve`` calls it, bit for bit, without its wrapper's
     checks: a few calls per refinement step); ``None`` where ``A`` is
-    singular."""
-    _, _, x, info = _zgesv(A, b)
+    singular.  ``overwrite``: ``A`` and ``b`` are scratch, Fortran-ordered
+    complex arrays that LAPACK factors and solves in place (no copies)."""
+    _, _, x, info = _zgesv(A, b, overwrite_a=overwrite, overwrite_b=overwrite)
     return x if info == 0 else None
 
 
@@ -700,18 +702,19 @@ def _bordered_solve(A, x, lam, c, dA=None):
     ``M [q; beta] = [-dA x; 0]`` (else ``None``).  ``None`` where ``M`` is
     singular."""
     n = x.size
-    M = np.empty((n + 1, n + 1), dtype=complex)
+    # built in Fortran order, as LAPACK takes it, and solved in place
+    M = np.empty((n + 1, n + 1), dtype=complex, order="F")
     M[:n, :n] = A
-    M[np.arange(n), np.arange(n)] -= lam
+    M.T.reshape(-1)[:n * (n + 2):n + 2] -= lam      # the diagonal of A - lambda I
     M[:n, n] = -x
     M[n, :n] = np.conj(c)
     M[n, n] = 0.0
-    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex)
+    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex, order="F")
     rhs[:n, 0] = lam * x - A @ x
     rhs[n, 0] = 1.0 - np.vdot(c, x)
     if dA is not None:
         rhs[:n, 1] = -(dA @ x)
-    sol = _solve_small(M, rhs)
+    sol = _solve_small(M, rhs, overwrite=True)
     if sol is None or not np.isfinite(sol).all():
         return None
     return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
