@@ -248,3 +248,30 @@ def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
     single = model.state_matrices(values[7:8])
     assert np.array_equal(model.state_matrices(values), grid)
     assert np.array_equal(model.state_matrices(values[7:8]), single)
+
+
+@pytest.mark.parametrize("name, route", [("table_4_3_cas_m75", "modal"), ("table_4_3_cas_m75", "galerkin"),
+                                         ("table_4_12_cas_m75", "modal"), ("barmby_40a", "galerkin")])
+def test_speed_affine_solve_is_numpys_bit_for_bit(name, route, monkeypatch):
+    """The speed-affine split's in-place ``dgesv`` (:func:`_solve_in_place`)
+    gives ``numpy.linalg.solve``'s solution of the same pencil, to the bit."""
+    import twbgen.prepared as prep
+    seen = []
+    original = prep._solve_in_place
+
+    def recorded(lhs, rhs):
+        expected = np.linalg.solve(np.array(lhs), np.array(rhs))
+        got = original(lhs, rhs)
+        seen.append(got.tobytes() == np.ascontiguousarray(expected).tobytes())
+        return got
+
+    monkeypatch.setattr(prep, "_solve_in_place", recorded)
+    case = twbgen.load_case(example_path(name)).with_overrides({"aero.model": "wagner"})
+    assert prep.AeroelasticModel(case, "speed", route).affine is not None
+    assert seen == [True]
+
+
+def test_solve_in_place_singular_raises_as_numpy():
+    import twbgen.prepared as prep
+    with pytest.raises(np.linalg.LinAlgError):
+        prep._solve_in_place(np.zeros((3, 3), order="F"), np.ones((3, 2), order="F"))

@@ -37,6 +37,7 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from twbgen.aero import lift_slope as lift_slope_mod
 from twbgen.aero import operators as aero_ops
@@ -67,6 +68,21 @@ def state_matrix(ops, Ms, Cs, Ks):
         gram = ops.E[:N, :N]
         A[2 * n:] = np.linalg.solve(gram, rest.reshape(nl // N, N, -1)).reshape(nl, -1)
     return A
+
+
+def _solve_in_place(lhs, rhs):
+    """``lhs^-1 rhs`` by LAPACK's ``dgesv`` (what ``numpy.linalg.solve``
+    calls), on Fortran-ordered scratch arrays that it factors and overwrites
+    (no copies, none of the wrapper's checks; the same solution, bit for
+    bit, on the flutter cases: ``tests/test_prepared.py``).  A singular
+    ``lhs`` raises ``numpy.linalg.LinAlgError`` as ``numpy.linalg.solve``
+    does."""
+    _, _, x, info = _dgesv(lhs, rhs, overwrite_a=1, overwrite_b=1)
+    if info > 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    if info < 0:
+        raise ValueError(f"dgesv: illegal value in argument {-info}")
+    return x
 
 
 def _block_gram(ops):
@@ -351,12 +367,12 @@ class AeroelasticModel:
         n, nl = Ms.shape[0], parts[0].n_lag
         size = 2 * n + nl
         eye = np.eye(n)
-        lhs = np.zeros((size, size))
+        lhs = np.zeros((size, size), order="F")    # Fortran order: LAPACK solves in place
         lhs[:n, :n] = eye
         lhs[n:2 * n, n:2 * n] = Ms + PT @ parts[0].Ma @ P
         lhs[2 * n:, n:2 * n] = -(parts[0].S2 @ P)
         lhs[2 * n:, 2 * n:] = parts[0].E
-        sides = np.zeros((size, len(parts) * size))
+        sides = np.zeros((size, len(parts) * size), order="F")
         rhs = np.zeros((size, size))
         for d, ops in enumerate(parts):
             Ka, Ca = PT @ ops.Ka @ P, PT @ ops.Ca @ P
@@ -375,7 +391,7 @@ class AeroelasticModel:
                 rhs[:n, n:2 * n] = 0.0
             else:
                 np.multiply(U_ref ** d, rhs, out=block)
-        pieces = np.linalg.solve(lhs, sides)
+        pieces = _solve_in_place(lhs, sides)
         return U_ref, [np.ascontiguousarray(pieces[:, d * size:(d + 1) * size]) for d in range(len(parts))]
 
     # -- systems ------------------------------------------------------------------
