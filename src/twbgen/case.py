@@ -887,6 +887,15 @@ def _section_keys(section: str):
     return _SECTION_KEYS.get(section, ())
 
 
+_SECTION_LEAVES = {section: tuple((k, SCHEMA[k].leaf) for k in keys) for section, keys in _SECTION_KEYS.items()}
+
+
+def _section_values(c, section: str) -> dict:
+    """``{leaf: value}`` of the keys of ``section`` (checked by ``c``), in
+    schema order: the keyword arguments of the section's dataclass."""
+    return {leaf: c.value(k) for k, leaf in _SECTION_LEAVES.get(section, ())}
+
+
 def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None,
            overridden: set, structure: "Structure | None" = None) -> Case:
     """The validated Case of ``given``.  ``structure``: the already validated
@@ -931,7 +940,7 @@ def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None
                 if present[sec]:
                     key = next(k for k in given if k.startswith(sec + "."))
                     c.fail(key, "given, but structure.kind = 'typical_section' (give [structure.typical_section])")
-            typical = TypicalSection(**{SCHEMA[k].leaf: c.value(k) for k in _section_keys("structure.typical_section")})
+            typical = TypicalSection(**_section_values(c, "structure.typical_section"))
             if not typical.x_alpha ** 2 < typical.r_alpha ** 2:
                 c.fail("structure.typical_section.x_alpha", f"x_alpha^2 must be < r_alpha^2 = {typical.r_alpha ** 2:g} "
                        f"(positive definite mass), got x_alpha = {typical.x_alpha:g}")
@@ -939,9 +948,9 @@ def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None
             if present["structure.sections"]:
                 key = next(k for k in given if k.startswith("structure.sections."))
                 c.fail(key, "given, but structure.kind = 'box' (a box takes [structure.box] and [structure.material])")
-            box = Box(**{SCHEMA[k].leaf: c.value(k) for k in _section_keys("structure.box")},
+            box = Box(**_section_values(c, "structure.box"),
                       regions=_build_regions(c))
-            material = Material(**{SCHEMA[k].leaf: c.value(k) for k in _section_keys("structure.material")})
+            material = Material(**_section_values(c, "structure.material"))
             _check_material(c, material)
             _check_box_geometry(c, box, length)
         else:
@@ -961,12 +970,12 @@ def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None
                                f"entry {i}: must be > mass * cg_offset^2 = {m * e * e:g} with structure.dofs = "
                                f"'all' (rotary inertia of the offset mass about the reference axis), got {have}")
 
-    aero_vals = {SCHEMA[k].leaf: c.value(k) for k in _section_keys("aero")}
+    aero_vals = _section_values(c, "aero")
     if kind == "typical_section" and "aero.lift_slope" not in given:
         aero_vals["lift_slope"] = "2d"     # an airfoil: no finite-span correction
     aero = Aero(**aero_vals)
 
-    op = {SCHEMA[k].leaf: c.value(k) for k in _section_keys("operating")}
+    op = _section_values(c, "operating")
     sos = aero.speed_of_sound
     has_speed, has_mach = "operating.speed" in given, "operating.mach" in given
     if has_mach and (not has_speed or op["mach"] > 0):
@@ -982,7 +991,7 @@ def _build(given: Mapping, source: str, path: Path | None, base_dir: Path | None
                    "the indicial model is subsonic (Mach < 1)")
     operating = Operating(**op)
 
-    solver = Solver(**{SCHEMA[k].leaf: c.value(k) for k in _section_keys("solver")})
+    solver = Solver(**_section_values(c, "solver"))
     from twbgen_generated.structure_assembly import FIELD_COUNTS
     n_fields = FIELD_COUNTS[("all" if dofs == "all" else "ft") + ("_shear" if shear else "_rigid")]
     if kind == "typical_section":
