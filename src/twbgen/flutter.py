@@ -353,6 +353,23 @@ def _track_cost(prev_lam, prev_vec, lam, vec, prod=None):
     return (1.0 - _mac(prev_vec, vec, prod)) + 0.1 * np.abs(prev_lam[:, None] - lam[None, :]) / scale
 
 
+def _stacked_track_costs(prev_lam, prev_vec, lam, vec, prod):
+    """:func:`_track_cost` of several steps at once, ``[step, r, c]``
+    (``prev_lam[step]``, ``prev_vec[step]``, ..., ``prod[step] =
+    prev_vec^H vec``), one stacked call instead of one per step: the same
+    operations entry by entry, equal to :func:`_track_cost` of each step
+    to the bit.  The tracking takes a step's rows in LAPACK's order and
+    permutes the costs to the branches' order afterwards; :func:`track` on
+    the permuted rows differs from that only in the round-off of the
+    columns' squared norms (``numpy``'s sum along the first axis is not
+    independent of a column's position: ~1e-16), far below ``TIE_MARGIN``."""
+    num = np.abs(prod) ** 2
+    den = np.add.reduce(np.abs(prev_vec) ** 2, 1)[:, :, None] * np.add.reduce(np.abs(vec) ** 2, 1)[:, None, :]
+    mac = num / np.maximum(den, _TINY)
+    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1))[:, None, None]
+    return (1.0 - mac) + 0.1 * np.abs(prev_lam[:, :, None] - lam[:, None, :]) / scale
+
+
 def track(prev_lam, prev_vec, lam, vec):
     """Permutation of (lam, vec) continuing the previous branches."""
     cols = branch_assignment(prev_lam, lam, _track_cost(prev_lam, prev_vec, lam, vec))
@@ -536,7 +553,8 @@ def _track_grid(sweep, values, omega_ref, progress=False):
         if collided:
             prev_lam, prods = _step_products(lam0, vec0, lam_next, vec_next)
             cols = np.full(prods.shape[:2], -1, dtype=np.intp)
-            exact = dict(enumerate(prods))
+            firsts = np.concatenate([vec0[None], vec_next[:-1]])
+            costs = dict(enumerate(_stacked_track_costs(prev_lam, firsts, lam_next, vec_next, prods)))
         else:
             # the single-precision screen first, the double products and
             # costs for the steps it leaves
@@ -547,10 +565,12 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             prev_lam, screen = _step_products(lam0, vec0, lam_next, vec_next, dtype=np.complex64)
             cols = _screened_assignments(prev_lam, lam_next, screen)
             left = np.flatnonzero(cols[:, 0] < 0)
-            exact = {}
+            costs = {}      # :func:`track`'s costs of the steps left, rows in LAPACK's order
             if left.size:
                 firsts = np.stack([vec0 if jj == 0 else vec_next[jj - 1] for jj in left.tolist()])
-                exact = dict(zip(left.tolist(), _exact_products(firsts, vec_next[left])))
+                prods = _exact_products(firsts, vec_next[left])
+                costs = dict(zip(left.tolist(), _stacked_track_costs(prev_lam[left], firsts, lam_next[left],
+                                                                     vec_next[left], prods)))
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the screen would not decide
             collided = cols.shape[0] > 1 and bool((cols[:, 0] < 0).all())
@@ -561,10 +581,8 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             if not left_to_track:
                 perm[j + 1] = cols[jj][perm[j]]
             else:      # :func:`track` itself, on the branches in their order (its
-                # product of the eigenvectors is the batched one, rows permuted)
-                prev_vec = last[1] if j < start else vec_c[j - start]
-                cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
-                                   vec_c[j + 1 - start], exact[jj][perm[j]])
+                # costs are the stacked ones of the step, rows permuted)
+                cost = costs[jj][perm[j]]
                 col_mirror = partners[j + 1] if partners[j + 1][0] >= 0 else None
                 mirrors = (_permuted_partners(partners[j], perm[j]), col_mirror)
                 perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost, mirrors)
