@@ -76,12 +76,16 @@ def energy_fractions(model, vec):
     shares, from coupling blocks left out, count as zero)."""
     shares = {}
     for g, names in GROUPS.items():
-        rows = [r for f in names if f in model.fields for r in range(*model.field_slice(f).indices(model.M.shape[0]))]
-        if rows:
-            idx = np.array(rows)
+        slices = [model.field_slice(f) for f in names if f in model.fields]
+        if slices:
+            # the group's rows: one field's block is a slice (a view), several fields' an index
+            idx = slices[0] if len(slices) == 1 else np.concatenate(
+                [np.arange(*sl.indices(model.M.shape[0])) for sl in slices])
             xs = vec[idx]
-            # the group's mass block M[idx, idx]; np.sum's and np.real's operations, unwrapped
-            energy = np.add.reduce(np.conj(xs) * (model.M[idx][:, idx] @ xs), 0)
+            block = model.M[idx, idx] if len(slices) == 1 else model.M[idx][:, idx]
+            # x^H M_g x over the group's mass block; np.sum's and np.real's
+            # operations, unwrapped (conj of a real vector is the vector itself)
+            energy = np.add.reduce((np.conj(xs) if xs.dtype.kind == "c" else xs) * (block @ xs), 0)
             shares[g] = np.maximum(energy.real, 0.0)
     if not shares:
         return [{} for _ in range(vec.shape[1])]
