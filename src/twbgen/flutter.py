@@ -283,10 +283,11 @@ def _screened_assignments(prev_lam, lam, prod32):
     lam_best = lam[steps, best]
     dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
     cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None]
-    cost_best += np.take_along_axis(lower, best[:, :, None], axis=2)[:, :, 0]
+    rows = best.size
+    cost_best += lower.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)   # lower at best
     cost_best += SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN
     near = lower <= cost_best[:, :, None].astype(np.float32)
-    ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
+    ok = near.sum(axis=(1, 2)) == near.shape[1]     # each row: its best alone
     ordered = np.sort(best, axis=1)
     ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     best[~ok] = -1
