@@ -355,3 +355,15 @@ def test_stacked_track_costs_are_track_costs(bench_grid):
         order = rng.permutation(lam.shape[1])
         expected = fl._track_cost(prev_lam[j][order], prev_vec[j][:, order], lam[j + 1], vec[j + 1], prod[j][order])
         np.testing.assert_allclose(stacked[j][order], expected, rtol=0.0, atol=1e-14)
+
+
+def test_single_precision_products_conjugate_after_the_cast(bench_grid):
+    """The screen's products from the vectors cast to ``complex64`` and then
+    conjugated are those of the conjugates cast, to the bit (rounding
+    commutes with the sign change)."""
+    _, sweep, values, _ = bench_grid
+    lam, vec = sweep.solve(sweep.matrices(values), values)
+    _, prod = fl._step_products(lam[0], vec[0], lam[1:], vec[1:], dtype=np.complex64)
+    prev = np.conjugate(vec[:-1]).astype(np.complex64)
+    expected = np.matmul(prev.transpose(0, 2, 1), vec[1:].astype(np.complex64))
+    assert prod.tobytes() == expected.tobytes()

@@ -230,15 +230,18 @@ def _step_products(lam0, vec0, lam, vec, dtype=complex):
     ``prev_lam[j]`` are its first point's eigenvalues and ``prod[j] =
     prev_vec^H vec`` the products of its eigenvectors (one batched matrix
     product for all steps), in ``dtype`` (``complex64``: the screen of
-    :func:`_screened_assignments`)."""
+    :func:`_screened_assignments`).  The previous points' vectors are
+    conjugated after the cast to ``dtype`` (rounding commutes with the
+    sign change: the same numbers, one cast of the vectors instead of
+    two)."""
     steps = vec.shape[0]
+    right = vec if vec.dtype == dtype else vec.astype(dtype)
     prev_vec = np.empty(vec.shape, dtype)    # conjugated eigenvectors of the previous points
     prev_lam = np.empty_like(lam)
     if steps:
         np.conjugate(vec0, out=prev_vec[0], casting="same_kind")
-        np.conjugate(vec[:-1], out=prev_vec[1:], casting="same_kind")
+        np.conjugate(right[:-1], out=prev_vec[1:])
         prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
-    right = vec if vec.dtype == dtype else vec.astype(dtype)
     return prev_lam, np.matmul(prev_vec.transpose(0, 2, 1), right)
 
 
