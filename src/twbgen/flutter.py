@@ -277,10 +277,12 @@ def _screened_assignments(prev_lam, lam, prod32):
     ``TIE_MARGIN`` from the next: :func:`_assignments` would choose the
     same columns, and :func:`track` too (their costs agree to ~1e-15)."""
     n = prod32.shape[1]
-    lower = np.multiply(prod32.real, prod32.real)
-    np.subtract(np.float32(1.0), lower, out=lower)
-    part = np.multiply(prod32.imag, prod32.imag)
-    lower -= part
+    # 1 - Re^2 - Im^2, the squares in one contiguous product of the
+    # interleaved (Re, Im) pairs instead of two on strided views
+    squares = prod32.view(np.float32)
+    squares = np.multiply(squares, squares)
+    lower = np.subtract(np.float32(1.0), squares[..., 0::2])
+    lower -= squares[..., 1::2]
     best = np.argmin(lower, axis=2)                               # [step, row]
     steps = np.arange(best.shape[0])[:, None]
     lam_best = lam[steps, best]
