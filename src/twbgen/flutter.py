@@ -279,7 +279,7 @@ def _screened_assignments(prev_lam, lam, prod32):
     n = prod32.shape[1]
     # 1 - Re^2 - Im^2, the squares in one contiguous product of the
     # interleaved (Re, Im) pairs instead of two on strided views
-    squares = prod32.view(np.float32)
+    squares = np.ascontiguousarray(prod32).view(np.float32)
     squares = np.multiply(squares, squares)
     lower = np.subtract(np.float32(1.0), squares[..., 0::2])
     lower -= squares[..., 1::2]
