@@ -294,3 +294,30 @@ def test_strip_sums_fold_the_repeated_lag_field_blocks(name, N):
     for k in (41, 1):
         got = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k], model._sums_workspace(pieces, k))
         assert np.abs(got - full[:k]).max() <= 1e-14 * np.abs(full[:k]).max()
+
+
+@pytest.mark.parametrize("name, route", [("table_4_3_cas_m75", "modal"), ("table_4_3_cas_m75", "galerkin"),
+                                         ("table_4_12_cas_m75", "modal"), ("barmby_40a", "galerkin")])
+def test_speed_affine_solve_is_numpys_bit_for_bit(name, route, monkeypatch):
+    """The speed-affine split's in-place ``dgesv`` (:func:`_solve_in_place`)
+    gives ``numpy.linalg.solve``'s solution of the same pencil, to the bit."""
+    import twbgen.prepared as prep
+    seen = []
+    original = prep._solve_in_place
+
+    def recorded(lhs, rhs):
+        expected = np.linalg.solve(np.array(lhs), np.array(rhs))
+        got = original(lhs, rhs)
+        seen.append(got.tobytes() == np.ascontiguousarray(expected).tobytes())
+        return got
+
+    monkeypatch.setattr(prep, "_solve_in_place", recorded)
+    case = twbgen.load_case(example_path(name)).with_overrides({"aero.model": "wagner"})
+    assert prep.AeroelasticModel(case, "speed", route).affine is not None
+    assert seen == [True]
+
+
+def test_solve_in_place_singular_raises_as_numpy():
+    import twbgen.prepared as prep
+    with pytest.raises(np.linalg.LinAlgError):
+        prep._solve_in_place(np.zeros((3, 3), order="F"), np.ones((3, 2), order="F"))

@@ -180,7 +180,7 @@ class _Sweep:
                 except np.linalg.LinAlgError as exc1:
                     raise NumericalError(f"eigen-solver failed at {self.vary} = {value:g}: {exc1}") from exc1
             raise NumericalError(f"eigen-solver failed: {exc}") from exc
-        finite = np.all(np.isfinite(lam), axis=1)
+        finite = np.isfinite(lam).all(axis=1)
         if not finite.all():
             raise NumericalError(f"non-finite eigenvalues at {self.vary} = {values[int(np.argmin(finite))]:g}")
         if lam.dtype.kind != "c":      # every eigenvalue real at every point
@@ -230,15 +230,18 @@ def _step_products(lam0, vec0, lam, vec, dtype=complex):
     ``prev_lam[j]`` are its first point's eigenvalues and ``prod[j] =
     prev_vec^H vec`` the products of its eigenvectors (one batched matrix
     product for all steps), in ``dtype`` (``complex64``: the screen of
-    :func:`_screened_assignments`)."""
+    :func:`_screened_assignments`).  The previous points' vectors are
+    conjugated after the cast to ``dtype`` (rounding commutes with the
+    sign change: the same numbers, one cast of the vectors instead of
+    two)."""
     steps = vec.shape[0]
+    right = vec if vec.dtype == dtype else vec.astype(dtype)
     prev_vec = np.empty(vec.shape, dtype)    # conjugated eigenvectors of the previous points
     prev_lam = np.empty_like(lam)
     if steps:
         np.conjugate(vec0, out=prev_vec[0], casting="same_kind")
-        np.conjugate(vec[:-1], out=prev_vec[1:], casting="same_kind")
+        np.conjugate(right[:-1], out=prev_vec[1:])
         prev_lam[0], prev_lam[1:] = lam0, lam[:-1]
-    right = vec if vec.dtype == dtype else vec.astype(dtype)
     return prev_lam, np.matmul(prev_vec.transpose(0, 2, 1), right)
 
 
@@ -274,21 +277,24 @@ def _screened_assignments(prev_lam, lam, prod32):
     ``TIE_MARGIN`` from the next: :func:`_assignments` would choose the
     same columns, and :func:`track` too (their costs agree to ~1e-15)."""
     n = prod32.shape[1]
-    lower = np.multiply(prod32.real, prod32.real)
-    np.subtract(np.float32(1.0), lower, out=lower)
-    part = np.multiply(prod32.imag, prod32.imag)
-    lower -= part
+    # 1 - Re^2 - Im^2, the squares in one contiguous product of the
+    # interleaved (Re, Im) pairs instead of two on strided views
+    squares = np.ascontiguousarray(prod32).view(np.float32)
+    squares = np.multiply(squares, squares)
+    lower = np.subtract(np.float32(1.0), squares[..., 0::2])
+    lower -= squares[..., 1::2]
     best = np.argmin(lower, axis=2)                               # [step, row]
     steps = np.arange(best.shape[0])[:, None]
     lam_best = lam[steps, best]
     dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
     cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None]
-    cost_best += np.take_along_axis(lower, best[:, :, None], axis=2)[:, :, 0]
+    rows = best.size
+    cost_best += lower.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)   # lower at best
     cost_best += SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN
     near = lower <= cost_best[:, :, None].astype(np.float32)
-    ok = np.count_nonzero(near, axis=(1, 2)) == near.shape[1]     # each row: its best alone
+    ok = near.sum(axis=(1, 2)) == near.shape[1]     # each row: its best alone
     ordered = np.sort(best, axis=1)
-    ok &= np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     best[~ok] = -1
     return best
 
@@ -337,7 +343,7 @@ def _assignments(cost):
     row's next column is farther than the margin."""
     cols = np.argmin(cost, axis=2)
     ordered = np.sort(cols, axis=1)
-    ok = np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
+    ok = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     if cost.shape[2] > 1 and ok.any():
         sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
         near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= TIE_MARGIN
@@ -353,17 +359,36 @@ def _track_cost(prev_lam, prev_vec, lam, vec, prod=None):
     return (1.0 - _mac(prev_vec, vec, prod)) + 0.1 * np.abs(prev_lam[:, None] - lam[None, :]) / scale
 
 
+def _stacked_track_costs(prev_lam, prev_vec, lam, vec, prod):
+    """:func:`_track_cost` of several steps at once, ``[step, r, c]``
+    (``prev_lam[step]``, ``prev_vec[step]``, ..., ``prod[step] =
+    prev_vec^H vec``), one stacked call instead of one per step: the same
+    operations entry by entry, equal to :func:`_track_cost` of each step
+    to the bit.  The tracking takes a step's rows in LAPACK's order and
+    permutes the costs to the branches' order afterwards; :func:`track` on
+    the permuted rows differs from that only in the round-off of the
+    columns' squared norms (``numpy``'s sum along the first axis is not
+    independent of a column's position: ~1e-16), far below ``TIE_MARGIN``."""
+    num = np.abs(prod) ** 2
+    den = np.add.reduce(np.abs(prev_vec) ** 2, 1)[:, :, None] * np.add.reduce(np.abs(vec) ** 2, 1)[:, None, :]
+    mac = num / np.maximum(den, _TINY)
+    scale = np.maximum(1.0, np.abs(prev_lam).max(axis=1))[:, None, None]
+    return (1.0 - mac) + 0.1 * np.abs(prev_lam[:, :, None] - lam[:, None, :]) / scale
+
+
 def track(prev_lam, prev_vec, lam, vec):
     """Permutation of (lam, vec) continuing the previous branches."""
     cols = branch_assignment(prev_lam, lam, _track_cost(prev_lam, prev_vec, lam, vec))
     return lam[cols], vec[:, cols]
 
 
-def branch_assignment(prev_lam, lam, cost):
+def branch_assignment(prev_lam, lam, cost, mirrors=None):
     """:func:`assignment` of the branches ``prev_lam`` (rows of ``cost``) to
     the eigenvalues ``lam`` (its columns), its exact ties between an
-    assignment and its complex conjugate decided by :func:`_conjugate_ties`."""
-    return _conjugate_ties(prev_lam, lam, assignment(cost), cost)
+    assignment and its complex conjugate decided by :func:`_conjugate_ties`
+    (``mirrors``: the conjugate partners of the rows and of the columns,
+    :func:`_conjugate_partners` of each, if known)."""
+    return _conjugate_ties(prev_lam, lam, assignment(cost), cost, mirrors)
 
 
 def _conjugate_partners(values):
@@ -378,7 +403,41 @@ def _conjugate_partners(values):
     return partner
 
 
-def _conjugate_ties(prev_lam, lam, cols, cost):
+def _stacked_conjugate_partners(values):
+    """:func:`_conjugate_partners` of every row of ``values[point, k]`` at
+    once (the same comparisons, one stacked call): ``[point, k]``, a row of
+    ``-1`` where that is ``None``.  The tracking computes them once per
+    point of its undecided steps: a point's partners serve as the columns'
+    of the step into it and, through :func:`_permuted_partners`, as the
+    rows' of the step out of it."""
+    points, n = values.shape
+    own = np.arange(n)
+    match = values[:, :, None] == np.conj(values)[:, None, :]
+    partner = np.where(values.imag == 0.0, own, match.argmax(axis=2))
+    # a real value matches itself, a complex one its first match if it has
+    # one: every value's partner matches it where every row has a match
+    ok = match.any(axis=2).all(axis=1)
+    flat = (partner + n * np.arange(points)[:, None]).ravel()    # partner[p, partner[p, k]]
+    ok &= (partner.ravel()[flat].reshape(points, n) == own).all(axis=1)
+    partner[~ok] = -1
+    return partner
+
+
+def _permuted_partners(partner, order):
+    """:func:`_conjugate_partners` of ``values[order]`` from ``partner``,
+    those of ``values`` (``None`` where that is ``-1``, not an involution).
+    Where the partners are an involution every complex value's conjugate is
+    unique (a repeated complex value makes them none), so they do not
+    depend on the order: the partner of ``order[r]`` sits at row
+    ``order^-1[partner[order[r]]]``."""
+    if partner[0] < 0:
+        return None
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(order.size)
+    return inverse[partner[order]]
+
+
+def _conjugate_ties(prev_lam, lam, cols, cost, mirrors=None):
     """The assignment ``cols`` of the rows ``prev_lam`` to the columns ``lam``,
     or its mirror image, chosen one way where both are optimal.
 
@@ -398,8 +457,9 @@ def _conjugate_ties(prev_lam, lam, cols, cost):
     again keeps its order.  Nothing changes where the mirror is the
     assignment itself (every step decided without a tie), where the costs
     are not symmetric (a complex matrix) or where repeated eigenvalues make
-    the choice ambiguous."""
-    row_mirror, col_mirror = _conjugate_partners(prev_lam), _conjugate_partners(lam)
+    the choice ambiguous.  ``mirrors``: :func:`_conjugate_partners` of
+    ``prev_lam`` and of ``lam``, if known."""
+    row_mirror, col_mirror = mirrors or (_conjugate_partners(prev_lam), _conjugate_partners(lam))
     if row_mirror is None or col_mirror is None:
         return cols
     mirrored = col_mirror[cols[row_mirror]]
@@ -427,7 +487,7 @@ def assignment(cost):
     solver is not needed."""
     cols = np.argmin(cost, axis=1)
     ordered = np.sort(cols)
-    if np.all(ordered[1:] != ordered[:-1]):
+    if (ordered[1:] != ordered[:-1]).all():
         return cols
     return linear_sum_assignment(cost)[1]
 
@@ -499,7 +559,8 @@ def _track_grid(sweep, values, omega_ref, progress=False):
         if collided:
             prev_lam, prods = _step_products(lam0, vec0, lam_next, vec_next)
             cols = np.full(prods.shape[:2], -1, dtype=np.intp)
-            exact = dict(enumerate(prods))
+            firsts = np.concatenate([vec0[None], vec_next[:-1]])
+            costs = dict(enumerate(_stacked_track_costs(prev_lam, firsts, lam_next, vec_next, prods)))
         else:
             # the single-precision screen first, the double products and
             # costs for the steps it leaves
@@ -510,25 +571,29 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             prev_lam, screen = _step_products(lam0, vec0, lam_next, vec_next, dtype=np.complex64)
             cols = _screened_assignments(prev_lam, lam_next, screen)
             left = np.flatnonzero(cols[:, 0] < 0)
-            exact = {}
+            costs = {}      # :func:`track`'s costs of the steps left, rows in LAPACK's order
             if left.size:
                 firsts = np.stack([vec0 if jj == 0 else vec_next[jj - 1] for jj in left.tolist()])
-                exact = dict(zip(left.tolist(), _exact_products(firsts, vec_next[left])))
+                prods = _exact_products(firsts, vec_next[left])
+                costs = dict(zip(left.tolist(), _stacked_track_costs(prev_lam[left], firsts, lam_next[left],
+                                                                     vec_next[left], prods)))
             # where every step collided (repeated lag eigenvalues) the next
             # chunk goes to track() directly: the screen would not decide
-            collided = cols.shape[0] > 1 and bool(np.all(cols[:, 0] < 0))
-        for jj in builtins.range(cols.shape[0]):
+            collided = cols.shape[0] > 1 and bool((cols[:, 0] < 0).all())
+        undecided = cols[:, 0] < 0
+        partners = _undecided_partners(raw, first, undecided)
+        for jj, left_to_track in enumerate(undecided.tolist()):    # Python bools: no scalar per step
             j = first + jj
-            if cols[jj, 0] >= 0:
+            if not left_to_track:
                 perm[j + 1] = cols[jj][perm[j]]
             else:      # :func:`track` itself, on the branches in their order (its
-                # product of the eigenvectors is the batched one, rows permuted)
-                prev_vec = last[1] if j < start else vec_c[j - start]
-                cost = _track_cost(raw[j][perm[j]], prev_vec[:, perm[j]], lam_c[j + 1 - start],
-                                   vec_c[j + 1 - start], exact[jj][perm[j]])
-                perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost)
+                # costs are the stacked ones of the step, rows permuted)
+                cost = costs[jj][perm[j]]
+                col_mirror = partners[j + 1] if partners[j + 1][0] >= 0 else None
+                mirrors = (_permuted_partners(partners[j], perm[j]), col_mirror)
+                perm[j + 1] = branch_assignment(raw[j][perm[j]], lam_c[j + 1 - start], cost, mirrors)
         if first_unstable is None:
-            bad = np.any(lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref), axis=1)
+            bad = (lam_c.real > GROWTH_TOL * np.maximum(np.abs(lam_c), omega_ref)).any(axis=1)
             if bad.any():
                 first_unstable = start + int(np.argmax(bad))
                 for j in (first_unstable - 1, first_unstable):
@@ -543,6 +608,20 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     if progress:
         _progress.finish()
     return raw, perm, kept_vec
+
+
+def _undecided_partners(raw, first, undecided):
+    """The conjugate partners (:func:`_stacked_conjugate_partners`, raw
+    order) of both points of every step ``first + jj`` that ``undecided``
+    leaves to :func:`track`, by point: one stacked call for a chunk instead
+    of two per step."""
+    steps = first + np.flatnonzero(undecided)
+    if not steps.size:
+        return {}
+    involved = np.zeros(raw.shape[0], dtype=bool)
+    involved[steps] = involved[steps + 1] = True
+    points = np.flatnonzero(involved)
+    return dict(zip(points.tolist(), _stacked_conjugate_partners(raw[points])))
 
 
 # Refinement of the critical point (:func:`_secant_critical`): the critical
@@ -628,12 +707,13 @@ def _norm(x):
     return math.sqrt(x.real.dot(x.real) + x.imag.dot(x.imag))
 
 
-def _solve_small(A, b):
+def _solve_small(A, b, overwrite=False):
     """``A^-1 b`` for a small complex ``A`` (LAPACK's ``zgesv``, as
     ``numpy.linalg.solve`` calls it, bit for bit, without its wrapper's
     checks: a few calls per refinement step); ``None`` where ``A`` is
-    singular."""
-    _, _, x, info = _zgesv(A, b)
+    singular.  ``overwrite``: ``A`` and ``b`` are scratch, Fortran-ordered
+    complex arrays that LAPACK factors and solves in place (no copies)."""
+    _, _, x, info = _zgesv(A, b, overwrite_a=overwrite, overwrite_b=overwrite)
     return x if info == 0 else None
 
 
@@ -646,19 +726,20 @@ def _bordered_solve(A, x, lam, c, dA=None):
     ``M [q; beta] = [-dA x; 0]`` (else ``None``).  ``None`` where ``M`` is
     singular."""
     n = x.size
-    M = np.empty((n + 1, n + 1), dtype=complex)
+    # built in Fortran order, as LAPACK takes it, and solved in place
+    M = np.empty((n + 1, n + 1), dtype=complex, order="F")
     M[:n, :n] = A
-    M[np.arange(n), np.arange(n)] -= lam
+    M.T.reshape(-1)[:n * (n + 2):n + 2] -= lam      # the diagonal of A - lambda I
     M[:n, n] = -x
     M[n, :n] = np.conj(c)
     M[n, n] = 0.0
-    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex)
+    rhs = np.zeros((n + 1, 1 if dA is None else 2), dtype=complex, order="F")
     rhs[:n, 0] = lam * x - A @ x
     rhs[n, 0] = 1.0 - np.vdot(c, x)
     if dA is not None:
         rhs[:n, 1] = -(dA @ x)
-    sol = _solve_small(M, rhs)
-    if sol is None or not np.all(np.isfinite(sol)):
+    sol = _solve_small(M, rhs, overwrite=True)
+    if sol is None or not np.isfinite(sol).all():
         return None
     return sol[:n, 0], sol[n, 0], (None if dA is None else sol[n, 1])
 
@@ -681,7 +762,7 @@ def _eigenpair_near(A, shift, start, omega_ref, dA=None):
         if x is None:
             return None
         x /= _norm(x)
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         return None
     lam = np.vdot(x, A @ x)                        # Rayleigh quotient, |x| = 1
     c = x.copy()                                   # c^H x = 1
@@ -849,7 +930,7 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     critical = None
     mags = np.abs(tracked)
     unstable = growth > GROWTH_TOL * np.maximum(mags, omega_ref)
-    steps = np.flatnonzero(np.any(~unstable[:-1] & unstable[1:], axis=1))
+    steps = np.flatnonzero((~unstable[:-1] & unstable[1:]).any(axis=1))
     if steps.size:
         i = int(steps[0])
         crossing = np.flatnonzero(~unstable[i] & unstable[i + 1])
