@@ -24,6 +24,44 @@ from twbgen.case import example_path
 fl = importlib.import_module("twbgen.flutter")
 
 
+# The double-precision references of the screen (formerly the batched
+# tracking's own costs and margin test, now test oracles).
+def _step_costs(prev_lam, lam, prod):
+    """Tracking costs ``cost[j, r, c]`` of every step from the double
+    products (:func:`_step_products`): ``1 - |prod|^2`` plus ``0.1 |delta
+    lambda| / max(1, |lambda|max)``, :func:`track`'s to ~1e-15 (unit
+    eigenvectors: the MAC's denominator is 1 to a few ulp)."""
+    cost = np.subtract(prev_lam.real[:, :, None], lam.real[:, None, :])
+    np.multiply(cost, cost, out=cost)
+    part = np.subtract(prev_lam.imag[:, :, None], lam.imag[:, None, :])
+    np.multiply(part, part, out=part)
+    cost += part
+    np.sqrt(cost, out=cost)                                     # |delta lambda|
+    cost *= fl._distance_weight(prev_lam)[:, None, None]
+    cost += 1.0
+    np.multiply(prod.real, prod.real, out=part)                 # - MAC
+    cost -= part
+    np.multiply(prod.imag, prod.imag, out=part)
+    cost -= part
+    return cost
+
+
+def _assignments(cost):
+    """:func:`assignment` of every step ``cost[j]`` where it is certain: the
+    row minima are distinct columns and each is cheaper than the row's next
+    column by more than ``TIE_MARGIN``; ``-1`` rows elsewhere (counted: one
+    entry per row within the margin of its minimum)."""
+    cols = np.argmin(cost, axis=2)
+    ordered = np.sort(cols, axis=1)
+    ok = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
+    if cost.shape[2] > 1 and ok.any():
+        sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
+        near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= fl.TIE_MARGIN
+        ok[ok] = near.reshape(near.shape[0], -1).sum(axis=1) == cost.shape[1]
+    cols[~ok] = -1
+    return cols
+
+
 def _table_4_12_wing():
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "bench"))
     try:
@@ -135,20 +173,21 @@ def _grid_steps(sweep, values):
 
 
 def test_margin_test_equals_partition():
-    """The counting margin test of :func:`_assignments` decides as the
-    former partition one, also at and around ``TIE_MARGIN``."""
+    """The counting margin test of :func:`_assignments` (the screen's double
+    reference) decides as the former partition one, also at and around
+    ``TIE_MARGIN``."""
     case = twbgen.load_case(example_path("table_4_3_cas_m75"))
     sweep = fl._Sweep(case, "speed", "modal", None)
     values = np.linspace(20.0, 150.0, 27)
     lam, vec, prev_lam, prod = _grid_steps(sweep, values)
-    cost = fl._step_costs(prev_lam, lam[1:], prod)
+    cost = _step_costs(prev_lam, lam[1:], prod)
     rng = np.random.default_rng(1)
     for _ in range(200):
         c = cost.copy()
         j, r = rng.integers(c.shape[0]), rng.integers(c.shape[1])
         other = rng.integers(c.shape[2])
         c[j, r, other] = c[j, r].min() + rng.choice([0.0, 0.5, 1.0, 2.0, 10.0]) * fl.TIE_MARGIN
-        assert np.array_equal(fl._assignments(c.copy()), _former_assignments(c.copy()))
+        assert np.array_equal(_assignments(c.copy()), _former_assignments(c.copy()))
 
 
 def test_screen_decides_as_the_double_costs(bench_grid):
@@ -165,7 +204,7 @@ def test_screen_decides_as_the_double_costs(bench_grid):
 
     def check(p, p32):
         got = fl._screened_assignments(prev_lam, lam[1:], p32)
-        expected = fl._assignments(fl._step_costs(prev_lam, lam[1:], p))
+        expected = _assignments(_step_costs(prev_lam, lam[1:], p))
         decided = got[:, 0] >= 0
         assert np.array_equal(got[decided], expected[decided])
         return decided
@@ -192,7 +231,7 @@ def test_costs_are_track_costs_to_round_off():
     sweep = fl._Sweep(case, "omega", "modal", None)
     values = np.linspace(1.5, 3.5, 9)
     lam, vec, prev_lam, prod = _grid_steps(sweep, values)
-    cost = fl._step_costs(prev_lam, lam[1:], prod)
+    cost = _step_costs(prev_lam, lam[1:], prod)
     for j in range(values.size - 1):
         expected = fl._track_cost(lam[j], vec[j], lam[j + 1], vec[j + 1])
         assert np.abs(cost[j] - expected).max() < 1e-2 * fl.TIE_MARGIN

@@ -261,21 +261,25 @@ SCREEN_MARGIN_PER_STATE = 16.0 * 2.0 ** -24
 
 
 def _screened_assignments(prev_lam, lam, prod32):
-    """The columns that :func:`_assignments` chooses on the double costs
-    (:func:`_step_costs`) for the steps that a single-precision screen
-    decides, ``-1`` rows for the others.
+    """The columns :func:`track` chooses, for the steps that a
+    single-precision screen decides, ``-1`` rows for the others.
 
     ``prod32`` are the steps' eigenvector products in ``complex64``
-    (:func:`_step_products`; half the cost of the double ones).  Every
-    cost is at least ``1 - |prod|^2`` (its distance term is not negative);
-    per row, the column of least screened bound and its screened cost (the
-    distance term in double precision); a step is decided where each row's
-    column is distinct and every other column's bound exceeds that cost by
-    more than ``SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN``.  The screened
-    numbers are within half that margin of the double ones, so the double
-    costs of those steps have the same row minima, each farther than
-    ``TIE_MARGIN`` from the next: :func:`_assignments` would choose the
-    same columns, and :func:`track` too (their costs agree to ~1e-15)."""
+    (:func:`_step_products`; half the cost of the double ones).  The
+    eigenvectors are LAPACK's unit vectors, so a step's cost (``1 - MAC``
+    plus ``0.1 |delta lambda| / max(1, |lambda|max)``, :func:`_track_cost`)
+    is ``1 - |prod|^2`` plus the distance term to ~1e-15, and at least
+    ``1 - |prod|^2`` (the distance term is not negative).  Per row, the
+    column of least screened bound and its screened cost (the distance term
+    in double precision); a step is decided where each row's column is
+    distinct and every other column's bound exceeds that cost by more than
+    ``SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN``.  The screened numbers are
+    within half that margin of the double ones, so the double costs of
+    those steps have the same row minima, each farther than ``TIE_MARGIN``
+    from the next: :func:`assignment` takes those (no collision) and
+    :func:`_conjugate_ties` leaves them (the mirror of a certain choice is
+    itself).  ``tests/test_flutter_permutations.py`` checks the screen
+    against the double costs."""
     n = prod32.shape[1]
     # 1 - Re^2 - Im^2, the squares in one contiguous product of the
     # interleaved (Re, Im) pairs instead of two on strided views
@@ -299,57 +303,9 @@ def _screened_assignments(prev_lam, lam, prod32):
     return best
 
 
-def _step_costs(prev_lam, lam, prod):
-    """Tracking costs ``cost[j, r, c]`` of continuing eigenvalue ``r`` of
-    step ``j``'s first point by eigenvalue ``c`` of its second
-    (:func:`_step_products`): ``1 - MAC`` plus ``0.1 |delta lambda| /
-    max(1, |lambda|max)``, as :func:`track`.
-
-    The eigenvectors are those of :meth:`_Sweep.solve`, unit vectors (LAPACK
-    normalises them): the MAC's denominator
-    ``|a|^2 |b|^2`` is 1 to a few ulp, so ``MAC = |a^H b|^2`` here; the costs
-    differ from :func:`track`'s by ~1e-15, far below ``TIE_MARGIN``
-    (:func:`_assignments`).  The costs are built in place in two float
-    arrays: ``1 + w |delta lambda| - Re(prod)^2 - Im(prod)^2``."""
-    cost = np.subtract(prev_lam.real[:, :, None], lam.real[:, None, :])
-    np.multiply(cost, cost, out=cost)
-    part = np.subtract(prev_lam.imag[:, :, None], lam.imag[:, None, :])
-    np.multiply(part, part, out=part)
-    cost += part
-    np.sqrt(cost, out=cost)                                     # |delta lambda|
-    cost *= _distance_weight(prev_lam)[:, None, None]
-    cost += 1.0
-    np.multiply(prod.real, prod.real, out=part)                 # - MAC
-    cost -= part
-    np.multiply(prod.imag, prod.imag, out=part)
-    cost -= part
-    return cost
-
-
 def _distance_weight(prev_lam):
     """``0.1 / max(1, |lambda|max)`` of each step's first point."""
     return 0.1 / np.maximum(1.0, np.abs(prev_lam).max(axis=1, initial=0.0))
-
-
-def _assignments(cost):
-    """:func:`assignment` of every step ``cost[j]`` (all steps at once) where
-    it is certain: the row minima are distinct columns and each is cheaper
-    than the row's next column by more than ``TIE_MARGIN``; ``-1`` rows
-    elsewhere (ties and collisions: :func:`track` decides those).  The
-    batched costs equal :func:`track`'s to round-off (~1e-15, see
-    :func:`_step_costs`), far below the margin, so the choices are the same.
-    The margin test counts, per step, the entries within ``TIE_MARGIN`` of
-    their row's minimum: exactly one per row (the minimum itself) when every
-    row's next column is farther than the margin."""
-    cols = np.argmin(cost, axis=2)
-    ordered = np.sort(cols, axis=1)
-    ok = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
-    if cost.shape[2] > 1 and ok.any():
-        sub, sub_cols = (cost, cols) if ok.all() else (cost[ok], cols[ok])
-        near = np.subtract(sub, np.take_along_axis(sub, sub_cols[:, :, None], axis=2)) <= TIE_MARGIN
-        ok[ok] = near.reshape(near.shape[0], -1).sum(axis=1) == cost.shape[1]
-    cols[~ok] = -1
-    return cols
 
 
 def _track_cost(prev_lam, prev_vec, lam, vec, prod=None):
