@@ -331,6 +331,22 @@ def _partner_cases():
             np.array(pair + pair + [-0.5])]
 
 
+def _brute_force_partners(values):
+    """Each value's exact conjugate by search, ``None`` unless every complex
+    value has exactly one and the pairing is an involution."""
+    partner = []
+    for k, v in enumerate(values.tolist()):
+        if v.imag == 0.0:
+            partner.append(k)
+            continue
+        matches = [j for j, u in enumerate(values.tolist()) if u == v.conjugate()]
+        if not matches:
+            return None
+        partner.append(matches[0])
+    partner = np.array(partner)
+    return partner if np.array_equal(partner[partner], np.arange(values.size)) else None
+
+
 @pytest.mark.parametrize("values", _partner_cases())
 def test_stacked_partners_are_the_per_set_ones_in_any_order(values):
     """The partners computed once per point (:func:`_stacked_conjugate_partners`)
@@ -341,7 +357,8 @@ def test_stacked_partners_are_the_per_set_ones_in_any_order(values):
     for row, vals in zip(stacked, (values, values[::-1])):
         for _ in range(6):
             order = rng.permutation(vals.size)
-            expected = fl._conjugate_partners(vals[order])
+            expected = _brute_force_partners(vals[order])
+            assert (fl._conjugate_partners(vals[order]) is None) == (expected is None)
             got = fl._permuted_partners(row, order)
             if expected is None:
                 assert got is None
@@ -363,7 +380,7 @@ def test_grid_partners_equal_the_per_step_ones(name, vary, rng, points, monkeypa
     def checked(prev_lam, lam, cost, mirrors=None):
         assert mirrors is not None
         for got, values in zip(mirrors, (prev_lam, lam)):
-            expected = fl._conjugate_partners(values)
+            expected = _brute_force_partners(values)
             assert (got is None) == (expected is None)
             if expected is not None:
                 np.testing.assert_array_equal(got, expected)

@@ -351,18 +351,15 @@ def _conjugate_partners(values):
     """Index of each value's exact complex conjugate among ``values`` (itself
     for a real value), or ``None`` where that is not an involution (a
     complex value without its conjugate, or repeated values that pair
-    ambiguously)."""
-    match = values[:, None] == np.conj(values)[None, :]
-    partner = np.where(values.imag == 0.0, np.arange(values.size), np.argmax(match, axis=1))
-    if not np.all(match[np.arange(values.size), partner]) or not np.array_equal(partner[partner], np.arange(values.size)):
-        return None
-    return partner
+    ambiguously): :func:`_stacked_conjugate_partners` of one set."""
+    partner = _stacked_conjugate_partners(values[None])[0]
+    return None if partner[0] < 0 else partner
 
 
 def _stacked_conjugate_partners(values):
-    """:func:`_conjugate_partners` of every row of ``values[point, k]`` at
-    once (the same comparisons, one stacked call): ``[point, k]``, a row of
-    ``-1`` where that is ``None``.  The tracking computes them once per
+    """The conjugate partners of every row of ``values[point, k]`` at once
+    (:func:`_conjugate_partners`): ``[point, k]``, a row of ``-1`` where
+    they are not an involution.  The tracking computes them once per
     point of its undecided steps: a point's partners serve as the columns'
     of the step into it and, through :func:`_permuted_partners`, as the
     rows' of the step out of it."""
