@@ -392,13 +392,20 @@ def test_grid_partners_equal_the_per_step_ones(name, vary, rng, points, monkeypa
     assert steps
 
 
+def _per_step_cost(prev_lam, prev_vec, lam, vec, prod):
+    """The per-step cost as :func:`track` computed it before the stacked
+    costs: ``1 - MAC`` (:func:`_mac`) plus the distance term."""
+    scale = max(1.0, np.abs(prev_lam).max())
+    return (1.0 - fl._mac(prev_vec, vec, prod)) + 0.1 * np.abs(prev_lam[:, None] - lam[None, :]) / scale
+
+
 def test_stacked_track_costs_are_track_costs(bench_grid):
     """The undecided steps' costs, computed for several steps at once in
-    LAPACK's order (:func:`_stacked_track_costs`), are :func:`_track_cost`
-    of each step to the bit; with their rows then put in the branches'
-    order, :func:`_track_cost` of the branches to round-off (the columns'
-    norms summed at other positions): on every step of the bench grids,
-    rows in a random order."""
+    LAPACK's order (:func:`_stacked_track_costs`, of which :func:`_track_cost`
+    is one step), are the former per-step costs to the bit; with their rows
+    then put in the branches' order, those of the branches to round-off
+    (the columns' norms summed at other positions): on every step of the
+    bench grids, rows in a random order."""
     _, sweep, values, _ = bench_grid
     lam, vec = sweep.solve(sweep.matrices(values), values)
     prev_lam, prev_vec = lam[:-1], vec[:-1]
@@ -406,10 +413,11 @@ def test_stacked_track_costs_are_track_costs(bench_grid):
     stacked = fl._stacked_track_costs(prev_lam, prev_vec, lam[1:], vec[1:], prod)
     rng = np.random.default_rng(3)
     for j in range(prod.shape[0]):
-        same = fl._track_cost(prev_lam[j], prev_vec[j], lam[j + 1], vec[j + 1], prod[j])
+        same = _per_step_cost(prev_lam[j], prev_vec[j], lam[j + 1], vec[j + 1], prod[j])
         assert stacked[j].tobytes() == same.tobytes()
+        assert fl._track_cost(prev_lam[j], prev_vec[j], lam[j + 1], vec[j + 1], prod[j]).tobytes() == same.tobytes()
         order = rng.permutation(lam.shape[1])
-        expected = fl._track_cost(prev_lam[j][order], prev_vec[j][:, order], lam[j + 1], vec[j + 1], prod[j][order])
+        expected = _per_step_cost(prev_lam[j][order], prev_vec[j][:, order], lam[j + 1], vec[j + 1], prod[j][order])
         np.testing.assert_allclose(stacked[j][order], expected, rtol=0.0, atol=1e-14)
 
 

@@ -310,18 +310,21 @@ def _distance_weight(prev_lam):
 
 def _track_cost(prev_lam, prev_vec, lam, vec, prod=None):
     """Cost of continuing branch ``r`` by eigenvalue ``c``: ``1 - MAC`` plus
-    ``0.1 |delta lambda| / max(1, |lambda|max)``."""
-    scale = max(1.0, np.abs(prev_lam).max())
-    return (1.0 - _mac(prev_vec, vec, prod)) + 0.1 * np.abs(prev_lam[:, None] - lam[None, :]) / scale
+    ``0.1 |delta lambda| / max(1, |lambda|max)`` (:func:`_stacked_track_costs`
+    of one step; ``prod = prev_vec^H vec`` if known)."""
+    if prod is None:
+        prod = np.conj(prev_vec).T @ vec
+    return _stacked_track_costs(prev_lam[None], prev_vec[None], lam[None], vec[None], prod[None])[0]
 
 
 def _stacked_track_costs(prev_lam, prev_vec, lam, vec, prod):
-    """:func:`_track_cost` of several steps at once, ``[step, r, c]``
+    """The tracking costs of several steps at once, ``[step, r, c]``
     (``prev_lam[step]``, ``prev_vec[step]``, ..., ``prod[step] =
-    prev_vec^H vec``), one stacked call instead of one per step: the same
-    operations entry by entry, equal to :func:`_track_cost` of each step
-    to the bit.  The tracking takes a step's rows in LAPACK's order and
-    permutes the costs to the branches' order afterwards; :func:`track` on
+    prev_vec^H vec``): ``1 - MAC`` plus ``0.1 |delta lambda| /
+    max(1, |lambda|max)``, one stacked call instead of one per step
+    (:func:`_track_cost` is one step of it).  The tracking takes a step's
+    rows in LAPACK's order and permutes the costs to the branches' order
+    afterwards; :func:`track` on
     the permuted rows differs from that only in the round-off of the
     columns' squared norms (``numpy``'s sum along the first axis is not
     independent of a column's position: ~1e-16), far below ``TIE_MARGIN``."""
@@ -515,8 +518,6 @@ def _track_grid(sweep, values, omega_ref, progress=False):
             firsts = np.concatenate([vec0[None], vec_next[:-1]])
             costs = dict(enumerate(_stacked_track_costs(prev_lam, firsts, lam_next, vec_next, prods)))
         else:
-            # the single-precision screen first, the double products and
-            # costs for the steps it leaves
             # the single-precision screen; the steps it leaves go to track()
             # with their double products (a margin of 1e-12 instead of the
             # screen's ~1e-5 decides almost none of them: their ties are

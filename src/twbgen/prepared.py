@@ -171,9 +171,9 @@ class AeroelasticModel:
                                    for X in (self.fixed.M, self.fixed.G, self.fixed.K))
         self._blocks = None      # whether the lag mass is block diagonal (decided at the first point)
         # built on first use: the rotating blade's standard-form modal problem,
-        # the flat strip layout, the lag Gram matrix and its inverse, the sums' buffer
-        self._dK = self._slices = self._standard = self._adds = None
-        self._E = self._gram_inv = self._flat = None
+        # the flat strip layout and its adds, the lag Gram matrix's inverse
+        self._slices = self._standard = self._adds = self._gram_inv = None
+        self._workspaces = {}      # the strip sums' buffers, by number of points (:meth:`_sums_workspace`)
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
             self.affine = self._speed_affine(max(1.0, abs(self.base["speed"])))
@@ -290,17 +290,9 @@ class AeroelasticModel:
         """Wagner operators of a rotating blade from the strip pieces."""
         flat = self._strip_sums(pieces, np.array([omega]), np.array([inflow]), np.asarray(U)[None])[0]
         values = {k: flat[a:b].reshape(shape) for k, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
-        template = pieces["template"]
-        E = self._gram_E(template)
-        return replace(template, E=E, compressible=np.zeros(self.z.size, bool), **values)
-
-    def _gram_E(self, template):
-        """The lag fields' Gram matrices ``E = I (x) Gram`` of the strip pieces'
-        ``template`` (built with it by :meth:`_strip_polynomials`, from the
-        lag fields' trial functions, phi's, and the weights ``w``)."""
-        if self._E is None:
-            self._E = template.E
-        return self._E
+        # the template's lag Gram matrices E = I (x) Gram (built with it by
+        # _strip_polynomials from the lag fields' trial functions and w)
+        return replace(pieces["template"], compressible=np.zeros(self.z.size, bool), **values)
 
     def _reduce(self, ops, struct, shapes):
         """Structural matrices and aerodynamic operators on the route's
@@ -441,8 +433,7 @@ class AeroelasticModel:
                 raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
                                      f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
             Linv = _lower_inverse(L)
-            self._dK = self.spun.K - K0
-            C0, D = (Linv @ X @ Linv.T for X in (K0, self._dK))
+            C0, D = (Linv @ X @ Linv.T for X in (K0, self.spun.K - K0))
             m = min(self.modes, M.shape[0])
             reference = np.linalg.eigh(C0)[1][:, :m]
             reference *= np.where(reference[np.abs(reference).argmax(axis=0), np.arange(m)] < 0.0, -1.0, 1.0)
@@ -570,7 +561,7 @@ class AeroelasticModel:
         few numbers of points (a sweep's grid and its refinement's single
         points); a model is not for concurrent use by several threads (each
         sweep, and each point of ``twbgen sweep``, builds its own)."""
-        spaces = self._flat = {} if self._flat is None else self._flat
+        spaces = self._workspaces
         space = spaces.pop(k, None)
         if space is None:
             space = self._new_workspace(pieces, k)
@@ -599,7 +590,7 @@ class AeroelasticModel:
     def _gram_inverse(self):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
         if self._gram_inv is None:
-            self._gram_inv = np.linalg.inv(self._gram_E(self.strips["template"])[:self.N, :self.N])
+            self._gram_inv = np.linalg.inv(self.strips["template"].E[:self.N, :self.N])
         return self._gram_inv
 
     def _strip_sums(self, pieces, omegas, inflows, U, workspace=None):
