@@ -479,9 +479,15 @@ class DaskExecutor:
 
     def close(self):
         import logging
-        # closing after a Ctrl-C or lost workers: no log noise, one line from the CLI
-        for name in ("distributed", "tornado", "asyncio"):
-            logging.getLogger(name).setLevel(logging.CRITICAL)
+        # closing after a Ctrl-C or lost workers: no log noise, one line from
+        # the CLI.  Above CRITICAL, and on every logger of those packages (they
+        # set their own levels): the in-process scheduler logs a CRITICAL
+        # "Closed comm ... lost-data" with a traceback when the client closes
+        # while it reports the cancelled points' results lost.
+        quiet = ("distributed", "tornado", "asyncio")
+        names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in quiet]
+        for name in quiet + tuple(names):
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
         try:
             self.client.close()
         except Exception:  # noqa: BLE001
