@@ -203,6 +203,123 @@ def test_basis_is_the_systems(name, vary, value, route):
     assert np.array_equal(basis, system.basis) and basis.shape[1] == system.n_struct
 
 
+def _full_lowest(C0, D, omegas, m):
+    """The lowest ``m`` eigenpairs of ``C0 + Omega^2 D`` by one full ``eigh`` per point."""
+    w2, Y = np.linalg.eigh(C0 + np.asarray(omegas, float)[:, None, None] ** 2 * D)
+    return w2[:, :m], Y[:, :, :m]
+
+
+def _same_values(w2, v, C0, D, omegas):
+    """Eigenvalues equal to round-off: a few eps of ``||C0 + Omega^2 D||``
+    (the NREL blade's spans 18 to 5e6, so its lowest differ by ~1e-11 relative)."""
+    norm = np.abs(np.linalg.eigvalsh(C0 + np.asarray(omegas, float)[:, None, None] ** 2 * D)).max(axis=1)
+    assert np.all(np.abs(w2 - v) <= 64 * np.finfo(float).eps * norm[:, None])
+
+
+def _same_modes(Y, Z, atol=1e-10):
+    """Columns of ``Y`` and ``Z`` equal up to sign (unit vectors)."""
+    sign = np.sign(np.einsum("kim,kim->km", Y, Z))
+    np.testing.assert_allclose(Y * sign[:, None, :], Z, atol=atol)
+
+
+def _spd(rng, n):
+    X = rng.standard_normal((n, n))
+    return X @ X.T + n * np.eye(n)
+
+
+def test_field_groups_of_the_blades():
+    """The NREL 5-MW blade's v0 and phi are uncoupled in M, K0 and dK (only
+    G couples them): two groups, one block solve; the Table 4-8 blade's six
+    fields are coupled through K0: one group, the full solve."""
+    nrel = AeroelasticModel(twbgen.load_case(example_path("nrel5mw_flutter")), "omega")
+    nrel._rotating_modes([1.0])
+    blocks = nrel._standard[-1]
+    N = nrel.N
+    assert blocks is not None and len(blocks.batches) == 1
+    ids, rows = blocks.batches[0][:2]
+    assert ids == [0, 1] and np.array_equal(rows, np.arange(2 * N).reshape(2, N))
+    blade = AeroelasticModel(twbgen.load_case(example_path("table_4_8_blade_m75")), "omega")
+    blade._rotating_modes([1.0])
+    assert blade._standard[-1] is None
+
+
+def test_block_solve_of_the_nrel_blade_equals_the_full_solve():
+    """``_rotating_modes`` by field blocks: the same eigenvalues and modes
+    (signs included: each set against the modes at rest) as one full
+    ``eigh`` of the 24 x 24 ``C0 + Omega^2 D`` per rotor speed, to round-off;
+    the reference modes those of the full ``eigh(C0)``."""
+    model = AeroelasticModel(twbgen.load_case(example_path("nrel5mw_flutter")), "omega")
+    omegas = np.linspace(0.0, 4.0, 17)
+    w2, shapes = model._rotating_modes(omegas, with_values=True)
+    LinvT, C0, D, reference, m, blocks = model._standard
+    assert blocks is not None
+    v, Z = _full_lowest(C0, D, omegas, m)
+    _same_values(w2, v, C0, D, omegas)
+    _same_modes(np.linalg.solve(LinvT, shapes), Z)
+    _same_modes(reference[None], _full_lowest(C0, D, [0.0], m)[1])
+    # the sign convention: each mode's largest overlap with the reference positive
+    overlap = np.matmul(reference.T, np.linalg.solve(LinvT, shapes))
+    assert np.all(np.take_along_axis(overlap, np.abs(overlap).argmax(axis=1)[:, None, :], 1) > 0.0)
+    assert np.array_equal(model._rotating_modes(omegas)[3], model._rotating_modes(omegas[3:4])[0])
+
+
+def test_block_solve_of_a_synthetic_blade_equals_the_full_solve():
+    """Three fields, the first and the third coupled and the second alone
+    (groups of unequal sizes, one group's rows not contiguous): the merged
+    block solve equals the full ``eigh``; identical blocks (every eigenvalue
+    a tie between groups) are merged in field order, the first group's mode
+    first."""
+    from twbgen.prepared import _field_groups, _FieldBlocks
+    rng = np.random.default_rng(7)
+    N, m = 4, 7
+    C0, D = np.zeros((3 * N, 3 * N)), np.zeros((3 * N, 3 * N))
+    outer, inner = np.r_[0:N, 2 * N:3 * N], np.r_[N:2 * N]
+    for X in (C0, D):
+        X[np.ix_(outer, outer)] = _spd(rng, 2 * N)
+        X[np.ix_(inner, inner)] = _spd(rng, N)
+    groups = _field_groups(C0, D, 3, N)
+    assert [g.tolist() for g in groups] == [outer.tolist(), inner.tolist()]
+    omegas = np.linspace(0.0, 3.0, 7)
+    w2, Y = _FieldBlocks(groups, C0, D, m).eigh(omegas)
+    v, Z = _full_lowest(C0, D, omegas, m)
+    _same_values(w2, v, C0, D, omegas)
+    _same_modes(Y, Z)
+    # ties: two identical uncoupled fields
+    block = _spd(rng, N)
+    C0, D = np.kron(np.eye(2), block), np.kron(np.eye(2), 0.1 * block)
+    w2, Y = _FieldBlocks(_field_groups(C0, D, 2, N), C0, D, 2 * N).eigh([1.0])
+    assert np.array_equal(w2[0, 0::2], w2[0, 1::2])
+    assert np.all(Y[0, N:, 0::2] == 0.0) and np.all(Y[0, :N, 1::2] == 0.0)
+
+
+def test_coupled_fields_fall_back_to_the_full_solve():
+    """One entry coupling the NREL blade's v0 and phi (in K0, so in C0 and
+    D) makes one group: ``_rotating_modes`` is then the full ``eigh`` of
+    ``C0 + Omega^2 D``, bit for bit, the signs set against the reference
+    modes.  The groups are the coupling graph's connected components:
+    two coupled pairs of fields are two groups, one entry joining them (in
+    one triangle only) makes one."""
+    import dataclasses
+    from twbgen.prepared import _field_groups
+    model = AeroelasticModel(twbgen.load_case(example_path("nrel5mw_flutter")), "omega")
+    K = model.at_rest.K.copy()
+    N = model.N
+    K[0, N] = K[N, 0] = 1e-9 * K[0, 0]
+    model.at_rest = dataclasses.replace(model.at_rest, K=K)
+    omegas = np.linspace(0.5, 3.5, 5)
+    w2, shapes = model._rotating_modes(omegas, with_values=True)
+    LinvT, C0, D, reference, m, blocks = model._standard
+    assert blocks is None
+    v, Z = _full_lowest(C0, D, omegas, m)
+    Z = Z * np.sign(np.take_along_axis(reference.T @ Z, np.abs(reference.T @ Z).argmax(axis=1)[:, None, :], 1))
+    assert np.array_equal(w2, v) and np.array_equal(shapes, np.matmul(LinvT, Z))
+    chain = np.eye(4 * 3)
+    chain[2, 3] = chain[3, 2] = chain[7, 10] = chain[10, 7] = 0.5    # fields 0-1 and 2-3
+    assert [g.tolist() for g in _field_groups(chain, np.eye(12), 4, 3)] == [list(range(6)), list(range(6, 12))]
+    chain[6, 5] = 0.5                                                # and 2-1, in one triangle only
+    assert [g.tolist() for g in _field_groups(chain, np.eye(12), 4, 3)] == [list(range(12))]
+
+
 def test_rotating_modes_on_a_singular_mass_matrix_is_a_numerical_error():
     """A mass matrix that is not positive definite stops with NumericalError
     (and the conditioning hint), not a LAPACK traceback."""

@@ -117,6 +117,83 @@ def _lower_inverse(L):
     return Linv
 
 
+def _field_groups(C0, D, n_fields, N):
+    """The groups of fields that the standard-form rotating problem couples:
+    the connected components of the graph whose nodes are the fields and
+    whose edges are the off-diagonal field blocks of ``C0`` or ``D`` with a
+    nonzero entry (an exact zero test: uncoupled fields give exact zeros,
+    as ``L^-1`` of a block-diagonal ``M`` is block diagonal).  Each group is
+    its unknowns' row indices (field-major, ``field * N + j``), groups in the
+    order of their first field; one group when the layout is not ``n_fields``
+    blocks of ``N`` rows."""
+    if C0.shape[0] != n_fields * N:
+        return [np.arange(C0.shape[0])]
+    coupled = ((C0 != 0.0) | (D != 0.0)).reshape(n_fields, N, n_fields, N).any(axis=(1, 3))
+    group = list(range(n_fields))              # union-find on the fields, labelled by the lowest field
+    def root(f):
+        while group[f] != f:
+            f = group[f]
+        return f
+    for i, j in zip(*np.nonzero(coupled)):
+        a, b = sorted((root(int(i)), root(int(j))))
+        group[b] = a
+    labels = [root(f) for f in range(n_fields)]
+    return [np.concatenate([f * N + np.arange(N) for f in range(n_fields) if labels[f] == g])
+            for g in sorted(set(labels))]
+
+
+class _FieldBlocks:
+    """The symmetric eigen-solve of ``C(Omega) = C0 + Omega^2 D`` by groups
+    of uncoupled fields (:func:`_field_groups`): ``C`` is then block
+    diagonal (exact zeros between groups), its eigenpairs are those of the
+    groups' blocks, the eigenvectors zero outside their group's rows.  The
+    blocks of groups of one size are solved by one stacked ``eigh`` (over
+    points and groups), and the lowest ``m`` eigenpairs of all groups are
+    merged: each group's lowest ``min(m, size)`` are the candidates, put in
+    group order (ascending within a group, as ``eigh`` returns them) and
+    sorted per point by a stable sort of the eigenvalues, so that equal
+    eigenvalues (ties between groups) keep the group of the lower first
+    field first.  The modes equal the full solve's to round-off, up to sign
+    and, within a repeated eigenvalue, the choice of basis of its
+    eigenspace (the full solve's may mix the groups' vectors there)."""
+
+    def __init__(self, groups, C0, D, m):
+        self.n, self.m = C0.shape[0], m
+        self.batches = []          # (group numbers, rows[group, row], C0 and D blocks[group, row, row])
+        for size in dict.fromkeys(len(g) for g in groups):
+            ids = [i for i, g in enumerate(groups) if len(g) == size]
+            rows = np.stack([groups[i] for i in ids])
+            blocks = tuple(X[rows[:, :, None], rows[:, None, :]] for X in (C0, D))
+            self.batches.append((ids, rows) + blocks)
+        # the candidates' columns, group by group in group order, and each
+        # group's rows as a slice where they are contiguous (basic indexing)
+        counts = [min(m, len(g)) for g in groups]
+        self.columns = np.concatenate([[0], np.cumsum(counts)])
+        self.rows = [slice(g[0], g[-1] + 1) if np.array_equal(g, np.arange(g[0], g[-1] + 1)) else g
+                     for g in groups]
+
+    def eigh(self, omegas):
+        """``(omega^2[point, mode], Y[point, row, mode])``: the lowest ``m``
+        eigenpairs of ``C0 + Omega^2 D`` at each rotor speed, ascending
+        (``Y`` a transposed view of the merged ``[point, mode, row]``)."""
+        om2 = np.asarray(omegas, dtype=float) ** 2
+        k, cols = len(om2), self.columns
+        W = np.empty((k, cols[-1]))
+        V = np.zeros((k, cols[-1], self.n))                  # the candidates' vectors as rows
+        for ids, _, C0, D in self.batches:
+            C = C0 + om2[:, None, None, None] * D            # [point, group, row, row]
+            if not np.all(np.isfinite(C)):
+                raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
+            w2, Y = np.linalg.eigh(C)
+            for j, i in enumerate(ids):
+                a, b = cols[i], cols[i + 1]
+                W[:, a:b] = w2[:, j, :b - a]
+                V[:, a:b, self.rows[i]] = Y[:, j, :, :b - a].transpose(0, 2, 1)
+        order = np.argsort(W, axis=1, kind="stable")[:, :self.m]
+        point = np.arange(k)[:, None]
+        return W[point, order], V[point, order].transpose(0, 2, 1)
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -420,40 +497,62 @@ class AeroelasticModel:
         ``K = K0 + Omega^2 dK`` (:meth:`StructuralModel.at_omega`), so the
         generalized problem is reduced to standard form once, ``C(Omega) =
         L^-1 K L^-T`` with ``M = L L^T``, and all rotor speeds are solved by
-        one stacked symmetric eigen-solve, ``Phi = L^-T Y``.  An eigenvector's
-        sign is arbitrary; each mode's is set against the modes at rest (its
-        largest component in them positive), so that the modal coordinates of
-        neighbouring rotor speeds correlate (the tracking compares them).
-        ``with_values``: ``(omega^2[point, mode], shapes)``."""
+        one stacked symmetric eigen-solve, ``Phi = L^-T Y``.  When the fields
+        fall into groups that neither ``C0`` nor ``D`` couples (the NREL
+        5-MW blade's v0 and phi: only the gyroscopic ``G`` couples them),
+        the groups' blocks are solved instead and their lowest modes merged
+        (:class:`_FieldBlocks`, ties between groups in field order); with
+        one group, the full solve.  An eigenvector's sign is arbitrary; each
+        mode's is set against the modes at rest (its largest component in
+        them positive), so that the modal coordinates of neighbouring rotor
+        speeds correlate (the tracking compares them).  ``with_values``:
+        ``(omega^2[point, mode], shapes)``."""
         if self._standard is None:
-            M, K0 = self.at_rest.M, self.at_rest.K
-            try:
-                L = np.linalg.cholesky(M)
-            except np.linalg.LinAlgError as exc:
-                raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
-                                     f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
-            Linv = _lower_inverse(L)
-            C0, D = (Linv @ X @ Linv.T for X in (K0, self.spun.K - K0))
-            m = min(self.modes, M.shape[0])
-            reference = np.linalg.eigh(C0)[1][:, :m]
-            reference *= np.where(reference[np.abs(reference).argmax(axis=0), np.arange(m)] < 0.0, -1.0, 1.0)
-            self._standard = (Linv.T, 0.5 * (C0 + C0.T), 0.5 * (D + D.T), reference, m)
-        LinvT, C0, D, reference, m = self._standard
+            self._standard = self._standard_form()
+        LinvT, C0, D, reference, m, blocks = self._standard
         om2 = np.asarray(omegas, dtype=float) ** 2
-        C = C0 + om2[:, None, None] * D
-        if not np.all(np.isfinite(C)):
-            raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
         try:
-            w2, Y = np.linalg.eigh(C)
+            if blocks is not None:
+                w2, Y = blocks.eigh(omegas)
+            else:
+                C = C0 + om2[:, None, None] * D
+                if not np.all(np.isfinite(C)):
+                    raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
+                w2, Y = np.linalg.eigh(C)
+                w2, Y = w2[:, :m], Y[:, :, :m]
         except np.linalg.LinAlgError as exc:
             raise NumericalError(f"structural eigen-solver failed: {exc}") from exc
-        Y = Y[:, :, :m]
         overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
         pick = overlap[np.arange(len(om2))[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
         Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
         if with_values:
-            return w2[:, :m], np.matmul(LinvT, Y)
+            return w2, np.matmul(LinvT, Y)
         return np.matmul(LinvT, Y)
+
+    def _standard_form(self):
+        """``(L^-T, C0, D, reference, m, blocks)`` of :meth:`_rotating_modes`:
+        ``C0 = L^-1 K0 L^-T`` and ``D = L^-1 dK L^-T`` (symmetrized), the
+        first ``m`` modes at rest in standard form (``reference``, each with
+        its largest component positive) and the :class:`_FieldBlocks` of the
+        uncoupled field groups (``None``: one group, the full solve)."""
+        M, K0 = self.at_rest.M, self.at_rest.K
+        try:
+            L = np.linalg.cholesky(M)
+        except np.linalg.LinAlgError as exc:
+            raise NumericalError(f"structural eigen-solver failed: the mass matrix is not positive definite"
+                                 f"{conditioning_hint(self.at_rest.basis, self.at_rest.trial_functions)}") from exc
+        Linv = _lower_inverse(L)
+        C0, D = (Linv @ X @ Linv.T for X in (K0, self.spun.K - K0))
+        m = min(self.modes, M.shape[0])
+        C0s, Ds = 0.5 * (C0 + C0.T), 0.5 * (D + D.T)
+        groups = _field_groups(C0s, Ds, len(self.fields), self.N)
+        blocks = _FieldBlocks(groups, C0s, Ds, m) if len(groups) > 1 else None
+        if blocks is None:
+            reference = np.linalg.eigh(C0)[1][:, :m]
+        else:
+            reference = blocks.eigh(np.zeros(1))[1][0]
+        reference *= np.where(reference[np.abs(reference).argmax(axis=0), np.arange(m)] < 0.0, -1.0, 1.0)
+        return Linv.T, C0s, Ds, reference, m, blocks
 
     def _rotating_states(self, points):
         """``(A[point], shapes[point])``: state matrices and modal bases along
