@@ -281,21 +281,21 @@ def _screened_assignments(prev_lam, lam, prod32):
     itself).  ``tests/test_flutter_permutations.py`` checks the screen
     against the double costs."""
     n = prod32.shape[1]
-    # 1 - Re^2 - Im^2, the squares in one contiguous product of the
-    # interleaved (Re, Im) pairs instead of two on strided views
+    # |prod|^2 = Re^2 + Im^2 (the bound is 1 - |prod|^2), the squares in one
+    # contiguous product of the interleaved (Re, Im) pairs instead of two on
+    # strided views
     squares = np.ascontiguousarray(prod32).view(np.float32)
     squares = np.multiply(squares, squares)
-    lower = np.subtract(np.float32(1.0), squares[..., 0::2])
-    lower -= squares[..., 1::2]
-    best = np.argmin(lower, axis=2)                               # [step, row]
+    mac = np.add(squares[..., 0::2], squares[..., 1::2])
+    best = np.argmax(mac, axis=2)                                 # [step, row]: the least bound
     steps = np.arange(best.shape[0])[:, None]
     lam_best = lam[steps, best]
     dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
     cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None]
     rows = best.size
-    cost_best += lower.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)   # lower at best
+    cost_best += 1.0 - mac.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)  # bound at best
     cost_best += SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN
-    near = lower <= cost_best[:, :, None].astype(np.float32)
+    near = mac >= (1.0 - cost_best)[:, :, None].astype(np.float32)     # bound <= cost_best
     ok = near.sum(axis=(1, 2)) == near.shape[1]     # each row: its best alone
     ordered = np.sort(best, axis=1)
     ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
