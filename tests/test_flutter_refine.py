@@ -136,11 +136,15 @@ def test_speed_sweep_takes_newton_steps(monkeypatch):
     """On the speed-affine Table 4-3 wing the exact ``dA/dU`` gives Newton
     steps: two state matrices in the bracket (regula falsi start, one step)."""
     built = []
-    matrices = fl._Sweep.matrices
+    matrices, first_chunk = fl._Sweep.matrices, fl._Sweep.matrices_and_first_basis
 
     def recording(self, values):
         built.extend(values)
         return matrices(self, values)
+
+    def recording_first(self, values):      # the grid's first chunk
+        built.extend(values)
+        return first_chunk(self, values)
     case = twbgen.load_case(example_path("table_4_3_cas_m75"))
     sweep = fl._Sweep(case, "speed", "modal", None)
     U = 108.0
@@ -151,6 +155,7 @@ def test_speed_sweep_takes_newton_steps(monkeypatch):
     bracket.sweep = sweep
     assert np.allclose(bracket.state_derivative(U), fd, rtol=1e-6, atol=1e-9 * np.abs(A).max())
     monkeypatch.setattr(fl._Sweep, "matrices", recording)
+    monkeypatch.setattr(fl._Sweep, "matrices_and_first_basis", recording_first)
     result = fl.flutter(case, "speed", (20.0, 150.0), 53)
     inside = [v for v in built[53:] if 20.0 < v < 150.0]
     assert len(inside) == 2 and result.critical == inside[-1]

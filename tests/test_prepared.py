@@ -320,6 +320,24 @@ def test_coupled_fields_fall_back_to_the_full_solve():
     assert [g.tolist() for g in _field_groups(chain, np.eye(12), 4, 3)] == [list(range(12))]
 
 
+@pytest.mark.parametrize("name, vary, values", [("table_4_3_cas_m75", "speed", [80.0, 95.0]),
+                                                ("table_4_12_cas_m75", "mach", [0.4, 0.5]),
+                                                ("nrel5mw_flutter", "omega", [2.2, 1.5, 3.0]),
+                                                ("nrel5mw_flutter", "inflow", [12.0, 4.0]),
+                                                ("table_4_8_blade_m75", "omega", [1.0, 6.0])])
+@pytest.mark.parametrize("route", ["modal", "galerkin"])
+def test_first_basis_of_the_states_is_a_fresh_solve(name, vary, values, route):
+    """The basis that :meth:`states_and_first_basis` takes from the grid's
+    evaluation (a rotor-speed sweep: the first of its stacked modes) is
+    :meth:`basis` at the first value, solved alone, bit for bit, and its
+    matrices are :meth:`state_matrices`'."""
+    case = twbgen.load_case(example_path(name))
+    model = AeroelasticModel(case, vary, route=route)
+    A, basis = model.states_and_first_basis(values)
+    assert np.array_equal(basis, AeroelasticModel(case, vary, route=route).basis(values[0]))
+    assert np.array_equal(A, model.state_matrices(values))
+
+
 def test_rotating_modes_on_a_singular_mass_matrix_is_a_numerical_error():
     """A mass matrix that is not positive definite stops with NumericalError
     (and the conditioning hint), not a LAPACK traceback."""

@@ -193,6 +193,11 @@ class _Sweep:
         """State matrices ``[point, :, :]`` at ``vary = values``."""
         return self.model.state_matrices(values)
 
+    def matrices_and_first_basis(self, values):
+        """:meth:`matrices` and the route's basis at ``values[0]`` from the
+        same evaluation (:meth:`AeroelasticModel.states_and_first_basis`)."""
+        return self.model.states_and_first_basis(values)
+
     def eig(self, value):
         system = self.model.system(value)
         lam, vec = self.solve(system.A[None], [value])
@@ -475,7 +480,23 @@ def switch_mask(case, vary, value):
     return struct.z, compressible_mask(c, struct.z, mach)
 
 
-def _track_grid(sweep, values, omega_ref, progress=False):
+def _first_chunk_points(sweep):
+    """Points in the grid's first chunk (:func:`_track_grid`): as many
+    state matrices as ``CHUNK_ENTRIES`` entries hold; while the state size is
+    unknown, the first point alone."""
+    size = sweep.model.state_size()
+    return 1 if size is None else max(1, CHUNK_ENTRIES // (size * size))
+
+
+def _first_chunk(sweep, values):
+    """The state matrices of the grid's first chunk and the route's basis
+    at ``values[0]`` (:meth:`AeroelasticModel.states_and_first_basis`: a
+    rotor-speed sweep's modes there solved once, for the matrices and for
+    the structural labels)."""
+    return sweep.matrices_and_first_basis(values[:_first_chunk_points(sweep)])
+
+
+def _track_grid(sweep, values, omega_ref, progress=False, first=None):
     """The grid along P, solved in chunks of stacked eigen-decompositions and
     tracked by eigenvector correlation: ``raw[j]`` are point j's eigenvalues
     in LAPACK's order, ``perm[j][b]`` the one that continues branch b (branch
@@ -483,7 +504,8 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     point 0 and of the first unstable point and its predecessor.  The
     assignment of a step does not depend on the order of its rows, so the
     steps are solved on the raw orders, all of a chunk at once, and composed
-    afterwards."""
+    afterwards.  ``first``: the state matrices of the first chunk
+    (:func:`_first_chunk`), if built already."""
     vary = sweep.vary
     count = values.size
     raw = perm = None
@@ -491,14 +513,13 @@ def _track_grid(sweep, values, omega_ref, progress=False):
     first_unstable = None
     collided = False
     last = None
-    # points per chunk; while the state size is unknown, the first point alone
-    size = sweep.model.state_size()
-    chunk = 1 if size is None else max(1, CHUNK_ENTRIES // (size * size))
+    chunk = _first_chunk_points(sweep)     # points per chunk
     start = 0
     while start < count:
         stop = min(count, start + chunk)
         block = values[start:stop]
-        lam_c, vec_c = sweep.solve(sweep.matrices(block), block)
+        A = first if start == 0 and first is not None else sweep.matrices(block)
+        lam_c, vec_c = sweep.solve(A, block)
         if raw is None:
             n_eig = lam_c.shape[1]
             raw = np.empty((count, n_eig), dtype=complex)
@@ -860,10 +881,11 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
     sweep = _Sweep(case, vary, route, modes, compressible=fixed)
     values = np.linspace(lo, hi, int(points))
     # structural labels at the first point (the modal route's basis there is
-    # those modes: the model's, not solved again)
+    # those modes: the model's, not solved again; a rotor-speed sweep's
+    # those of the grid's first state matrix, built here for _track_grid)
     struct0 = sweep.struct or sweep.structure_at(values[0])
     m = int(modes or case.solver.modes)
-    basis0 = sweep.model.basis(values[0])
+    first_states, basis0 = _first_chunk(sweep, values)
     if sweep.model.fixed_modes is not None and sweep.model.modes == m:
         w2, phi = sweep.model.fixed_modes
     elif route == "modal" and sweep.model.modes == m:
@@ -873,7 +895,7 @@ def flutter(case, vary="speed", range=(0.0, 1.0), points=41, route="modal", mode
         w2, phi = structural_modes(struct0, m)
     struct_labels = label_modes(energy_fractions(struct0, phi))
     omega_ref = math.sqrt(max(w2[0], 1e-30))
-    raw, perm, kept_vec = _track_grid(sweep, values, omega_ref, progress)
+    raw, perm, kept_vec = _track_grid(sweep, values, omega_ref, progress, first_states)
     tracked = np.take_along_axis(raw, perm, axis=1)          # [point, branch]
     keep, keep_labels, labels = structural_branches(_Coordinates(basis0, basis0.shape[1]), raw[0], kept_vec[0],
                                                     struct_labels, phi, omega_ref)

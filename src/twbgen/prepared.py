@@ -473,6 +473,14 @@ class AeroelasticModel:
         """The state matrices ``A[point]`` at ``vary = values`` (the same
         matrices as :meth:`system`; with the speed-affine split all of them at
         once)."""
+        return self.states_and_first_basis(values)[0]
+
+    def states_and_first_basis(self, values):
+        """:meth:`state_matrices` at ``values`` and :meth:`basis` at
+        ``values[0]``, the latter from the same evaluation: a rotor-speed
+        sweep's modes there are the ones the state matrices are built on
+        (one stacked ``eigh``, the same LAPACK call per matrix as for one
+        point, so the same bits), not solved again."""
         if self.affine is not None and self.vary in ("speed", "mach"):
             # the speeds of :meth:`point`, all points at once
             U_ref, (A0, A1, A2) = self.affine
@@ -485,11 +493,17 @@ class AeroelasticModel:
             A += np.multiply((s * s)[:, None, None], A2, out=np.empty_like(A))
             if not np.isfinite(A).all():
                 raise NumericalError("aeroelastic state matrix contains NaN or inf")
-            return A
+            return A, self.basis()
         points = [self.point(v) for v in values]
         if self.strips is not None and self.route == "modal" and points:
-            return self._rotating_states(points)[0]
-        return np.stack([self.system_at(**p).A for p in points])
+            A, shapes = self._rotating_states(points)
+            return A, shapes[0]
+        matrices, basis = [], None
+        for p in points:
+            system = self.system_at(**p)
+            matrices.append(system.A)
+            basis = system.basis if basis is None else basis
+        return np.stack(matrices), basis
 
     def _rotating_modes(self, omegas, with_values=False):
         """The first ``modes`` mass-normalised modes of the blade at each rotor
