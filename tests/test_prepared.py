@@ -364,8 +364,9 @@ def test_state_size_is_the_matrices(name, vary):
 @pytest.mark.parametrize("name", ["nrel5mw_flutter", "table_4_8_blade_m75"])
 def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
     """The sums in a model's reused buffers and bound views (per number of
-    points, :meth:`AeroelasticModel._sums_workspace`) equal those in new
-    arrays bit for bit, whatever was summed in them before; and the states
+    points, :meth:`AeroelasticModel._sums_workspace`; fewer points in the
+    leading rows of a larger one's) equal those in new arrays bit for bit,
+    whatever was summed in them before; and the states
     of a grid, of single points between grids and of a grid again are the
     same."""
     case = twbgen.load_case(example_path(name))
@@ -378,6 +379,8 @@ def test_strip_sums_in_reused_workspaces_equal_fresh_ones(name):
         fresh = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k])
         reused = model._strip_sums(pieces, omegas[:k], inflows[:k], U[:k], model._sums_workspace(pieces, k))
         assert np.array_equal(fresh, reused)
+    # fewer points than a kept workspace: its leading rows, no new buffers
+    assert np.shares_memory(model._sums_workspace(pieces, 1)[0], model._sums_workspace(pieces, 41)[0])
     values = np.linspace(1.0, 12.0, 41)
     grid = model.state_matrices(values)
     single = model.state_matrices(values[7:8])

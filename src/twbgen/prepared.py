@@ -194,6 +194,17 @@ class _FieldBlocks:
         return W[point, order], V[point, order].transpose(0, 2, 1)
 
 
+def _leading_points(space, k):
+    """The workspace (:meth:`AeroelasticModel._new_workspace`) of the
+    first ``k`` points of a larger one: every buffer and view cut to its
+    first ``k`` rows (the same strides, so the same operations as in new
+    buffers for ``k`` points)."""
+    flat, linear, adds, ops = space
+    adds = [(target[:k], source[:k], factor, None if scratch is None else scratch[:k])
+            for target, source, factor, scratch in adds]
+    return flat[:k], linear[:k], adds, {name: op[:k] for name, op in ops.items()}
+
+
 class AeroelasticModel:
     """A case's aeroelastic model, prepared for operating points along ``vary``
     (``None``: the case's own point only, e.g. a time response).
@@ -672,12 +683,16 @@ class AeroelasticModel:
         as views (a single point's sums are a few small adds: binding their
         views once saves more than the adds cost).  Per model, for the last
         few numbers of points (a sweep's grid and its refinement's single
-        points); a model is not for concurrent use by several threads (each
-        sweep, and each point of ``twbgen sweep``, builds its own)."""
+        points); fewer points than a workspace kept has are its leading
+        points (:func:`_leading_points`: the refinement's single points take
+        the grid's first row, not new buffers and views).  A model is not for
+        concurrent use by several threads (each sweep, and each point of
+        ``twbgen sweep``, builds its own)."""
         spaces = self._workspaces
         space = spaces.pop(k, None)
         if space is None:
-            space = self._new_workspace(pieces, k)
+            larger = next((n for n in reversed(spaces) if n > k), None)
+            space = self._new_workspace(pieces, k) if larger is None else _leading_points(spaces[larger], k)
             while len(spaces) >= 4:
                 spaces.pop(next(iter(spaces)))
         spaces[k] = space           # the most recently used last
