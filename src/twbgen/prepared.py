@@ -262,6 +262,7 @@ class AeroelasticModel:
         # the flat strip layout and its adds, the lag Gram matrix's inverse
         self._slices = self._standard = self._adds = self._gram_inv = None
         self._workspaces = {}      # the strip sums' buffers, by number of points (:meth:`_sums_workspace`)
+        self._eyes = {}            # identity matrices by order (:meth:`_identity`)
         self.affine = self.strips = None
         if aero.model == "wagner" and not self.rotating and self.fixed is not None:
             self.affine = self._speed_affine(max(1.0, abs(self.base["speed"])))
@@ -605,15 +606,15 @@ class AeroelasticModel:
         om_, in_ = np.asarray(omegas, dtype=float)[:, None], np.asarray(inflows, dtype=float)[:, None]
         if self.fixed is not None:
             shapes = np.broadcast_to(self.shapes, (k,) + self.shapes.shape)
-            Ms, Gs, Ks = (np.broadcast_to(X, (k,) + X.shape) for X in self.projected)
+            Ms, Gs, Ks = self.projected          # the same at every point (broadcast in the sums)
         else:
             w2, shapes = self._rotating_modes(omegas, with_values=True)
             om = om_[:, :, None]
             m = shapes.shape[2]
             Gs = om * np.matmul(np.matmul(shapes.transpose(0, 2, 1), self.spun.G), shapes)
-            Ms = np.broadcast_to(np.eye(m), (k, m, m))
+            Ms = self._identity(m)
             Ks = np.zeros((k, m, m))
-            Ks[:, np.arange(m), np.arange(m)] = w2
+            Ks.reshape(k, m * m)[:, ::m + 1] = w2       # the diagonals
         # the strip speeds of every point, and the operators' sums into a
         # buffer kept between calls
         U = aero_ops.relative_speed(self.z[None, :], inflow=in_, omega=om_, hub_radius=self.case.operating.hub_radius)
@@ -621,7 +622,7 @@ class AeroelasticModel:
         self._strip_sums(pieces, om_[:, 0], in_[:, 0], U, workspace)
         P = shapes if self._all_rows_aero else shapes[:, self._aero_rows]
         A = self._stacked_state_matrices(Ms, Gs, Ks, *self._modal_strip_operators(workspace[3], P))
-        if not np.all(np.isfinite(A)):
+        if not np.isfinite(A).all():
             raise NumericalError("aeroelastic state matrix contains NaN or inf")
         return A, shapes
 
@@ -649,8 +650,9 @@ class AeroelasticModel:
 
     def _stacked_state_matrices(self, Ms, Gs, Ks, KCM, Ga, S2P, lag):
         """:func:`state_matrix` at every point at once from the modal
-        structure and the strip operators of :meth:`_modal_strip_operators`
-        (``lag`` is overwritten).
+        structure (``Ms, Gs, Ks`` per point or, a fixed structure, one for
+        all, broadcast) and the strip operators of
+        :meth:`_modal_strip_operators` (``lag`` is overwritten).
 
         ``Mt = Ms + Ma`` is inverted (a stacked ``n x n`` ``inv``) and
         multiplied instead of a stacked ``solve`` with its ``2n + nl``
@@ -659,10 +661,10 @@ class AeroelasticModel:
         conditioned -- the air's apparent mass is small beside the
         structure's: ``cond(Mt) <= 1.06`` along the NREL 5-MW sweeps, 1.01 on
         the Table 4-8 blade -- so the two agree to round-off."""
-        k, n = Ms.shape[0], Ms.shape[1]
+        k, n = KCM.shape[0], KCM.shape[1]
         nl, N = lag.shape[1], self.N
         A = np.zeros((k, 2 * n + nl, 2 * n + nl))
-        A[:, :n, n:2 * n] = np.eye(n)
+        A[:, :n, n:2 * n] = self._identity(n)
         rhs = np.empty((k, n, 2 * n + nl))
         np.negative(Ks + KCM[:, :, :n], out=rhs[:, :, :n])
         np.negative(Gs + KCM[:, :, n:2 * n], out=rhs[:, :, n:2 * n])
@@ -714,6 +716,14 @@ class AeroelasticModel:
         ops = {name: flat[:, a:b].reshape((k,) + tuple(shape))
                for name, (a, b, shape) in zip(self._OPERATORS, self._strip_slices(pieces))}
         return flat, linear, adds, ops
+
+    def _identity(self, n):
+        """``np.eye(n)``, kept (read only) for the single points of a refinement."""
+        eye = self._eyes.get(n)
+        if eye is None:
+            eye = self._eyes[n] = np.eye(n)
+            eye.flags.writeable = False
+        return eye
 
     def _gram_inverse(self):
         """Inverse of the lag fields' Gram matrix (one per field, the same for all)."""
