@@ -98,3 +98,21 @@ def test_refinement_reuses_grid_and_brent_solves():
     assert result.critical in extra                    # no separate solve at the critical point
     assert len(set(extra)) == len(extra) and not set(extra) & set(grid)
     assert len(extra) <= 5
+
+
+@pytest.mark.parametrize("name, vary, rng, points", SWEEPS + [("nrel5mw_flutter", "omega", (1.5, 3.5), 164)])
+def test_grid_from_its_first_chunk_built_before_is_the_same(name, vary, rng, points):
+    """``_track_grid`` on the first chunk's state matrices built beforehand
+    (:func:`twbgen.flutter._first_chunk`, as :func:`flutter` does for the
+    first point's basis) gives the grid of its own evaluation, bit for bit
+    (164 rotor speeds: two chunks)."""
+    case = twbgen.load_case(example_path(name))
+    values = np.linspace(*rng, points)
+    own = fl._track_grid(fl._Sweep(case, vary, "modal", None), values, omega_ref=1.0)
+    sweep = fl._Sweep(case, vary, "modal", None)
+    first, basis = fl._first_chunk(sweep, values)
+    assert len(first) == min(points, fl._first_chunk_points(sweep))
+    given = fl._track_grid(sweep, values, omega_ref=1.0, first=first)
+    assert np.array_equal(own[0], given[0]) and np.array_equal(own[1], given[1])
+    assert own[2].keys() == given[2].keys() and all(np.array_equal(own[2][j], given[2][j]) for j in own[2])
+    assert np.array_equal(basis, sweep.model.basis(values[0]))
