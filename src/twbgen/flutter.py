@@ -504,8 +504,8 @@ def _track_grid(sweep, values, omega_ref, progress=False, first=None):
     point 0 and of the first unstable point and its predecessor.  The
     assignment of a step does not depend on the order of its rows, so the
     steps are solved on the raw orders, all of a chunk at once, and composed
-    afterwards.  ``first``: the state matrices of the first chunk
-    (:func:`_first_chunk`), if built already."""
+    afterwards.  ``first``: the state matrices of the first points, if
+    built already (:func:`_first_chunk`: a chunk's), solved as one chunk."""
     vary = sweep.vary
     count = values.size
     raw = perm = None
@@ -516,10 +516,10 @@ def _track_grid(sweep, values, omega_ref, progress=False, first=None):
     chunk = _first_chunk_points(sweep)     # points per chunk
     start = 0
     while start < count:
-        stop = min(count, start + chunk)
+        given = first if start == 0 else None
+        stop = min(count, start + (chunk if given is None else len(given)))
         block = values[start:stop]
-        A = first if start == 0 and first is not None else sweep.matrices(block)
-        lam_c, vec_c = sweep.solve(A, block)
+        lam_c, vec_c = sweep.solve(sweep.matrices(block) if given is None else given, block)
         if raw is None:
             n_eig = lam_c.shape[1]
             raw = np.empty((count, n_eig), dtype=complex)
