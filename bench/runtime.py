@@ -95,15 +95,20 @@ def _modal_matrices(fl, case, vary, rng, points):
     """The standard-form structural matrices ``C(Omega) = L^-1 K(Omega) L^-T``
     whose stacked ``eigh`` gives a rotating blade's modal basis at each grid
     point on the modal route (a second eigen-solve per point, besides the
-    state matrix's), or ``None`` where the basis is fixed."""
+    state matrix's), as the model solves them: a list of stacks, the whole
+    ``C`` or the blocks of its uncoupled field groups (``_FieldBlocks``);
+    ``None`` where the basis is fixed."""
     model = fl._Sweep(case, vary, "modal", None).model
     if model.fixed is not None or model.strips is None:
         return None
     values = np.linspace(*rng, points)
     model.state_matrices(values)                    # sets up the standard form
-    _, C0, D, _, _ = model._standard
-    omegas = np.array([model.point(v)["omega"] for v in values])
-    return C0 + (omegas ** 2)[:, None, None] * D
+    _, C0, D, _, _, blocks = model._standard
+    om2 = np.array([model.point(v)["omega"] for v in values]) ** 2
+    if blocks is None:
+        return [C0 + om2[:, None, None] * D]
+    # the uncoupled field groups' blocks, as the model solves them
+    return [C0b + om2[:, None, None, None] * Db for _, _, C0b, Db in blocks.batches]
 
 
 def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
@@ -124,7 +129,7 @@ def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
             lambda: [np.linalg.eig(A) for A in grid],
             lambda: [np.linalg.eig(A) for A in solved]]
     if modal is not None:
-        bare.append(lambda: np.linalg.eigh(modal))
+        bare.append(lambda: [np.linalg.eigh(C) for C in modal])
     sweep, bare_grid, bare_all, *bare_modal = interleaved_best_of(bare, repeat, rounds=rounds)
     paired = sorted(r[0] / r[1] for r in rounds)
     out = {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],

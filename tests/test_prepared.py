@@ -459,3 +459,32 @@ def test_solve_in_place_singular_raises_as_numpy():
     import twbgen.prepared as prep
     with pytest.raises(np.linalg.LinAlgError):
         prep._solve_in_place(np.zeros((3, 3), order="F"), np.ones((3, 2), order="F"))
+
+
+def test_bench_counts_the_modal_solves_the_model_makes():
+    """``bench/runtime.py`` counts a rotating blade's modal-basis solves as
+    bare eigen-solves: its matrices (``_modal_matrices``) must be the ones
+    the model solves, the whole ``C(Omega)`` or its uncoupled groups'
+    blocks; their eigenvalues, merged, are the model's ``omega^2`` at every
+    grid point."""
+    import importlib
+    import pathlib
+    import sys
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "bench"))
+    try:
+        runtime = importlib.import_module("runtime")
+    finally:
+        sys.path.pop(0)
+    fl = importlib.import_module("twbgen.flutter")
+    case = twbgen.load_case(example_path("nrel5mw_flutter"))
+    values = np.linspace(1.5, 3.5, 7)
+    stacks = runtime._modal_matrices(fl, case, "omega", (1.5, 3.5), 7)
+    model = AeroelasticModel(case, "omega", "modal", None)
+    w2, _ = model._rotating_modes(values, with_values=True)
+    blocks = model._standard[5]
+    assert (blocks is None) == (len(stacks) == 1 and stacks[0].ndim == 3)
+    solved = np.concatenate([np.linalg.eigh(C)[0].reshape(len(values), -1) for C in stacks], axis=1)
+    merged = np.sort(solved, axis=1)[:, :w2.shape[1]]
+    np.testing.assert_array_equal(merged, w2)       # the same LAPACK calls
+    assert runtime._modal_matrices(fl, twbgen.load_case(example_path("table_4_3_cas_m75")),
+                                   "speed", (20.0, 150.0), 5) is None
