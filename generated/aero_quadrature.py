@@ -191,6 +191,39 @@ def _weighted_blocks(products, wc, B, weights):
     return blocks
 
 
+def _flat_plan(tables, group, wanted, N, lag0, shapes):
+    """What :func:`flat_sums_grouped` gathers and adds, for ``group`` and
+    ``wanted``: the products of every pair in one list (their coefficient,
+    weight row, lag-decay flag and table rows), and per pair where its
+    blocks go (:func:`_group_plan` on the rows of that list; the flat
+    indices of each output's entries, all outputs at once: no entry is
+    listed twice).  Kept per table set."""
+    ncols = tuple(int(shape[1]) for shape in shapes)
+    key = ("flat", group.tobytes(), tuple(wanted), N, lag0, ncols)
+    if key in tables.scatter_cache:
+        return tables.scatter_cache[key]
+    products, offsets = tables.products, flat_offsets(shapes)
+    members = [np.flatnonzero(group == g) for g, _ in wanted]
+    q = np.concatenate(members)
+    weight_of = np.repeat([s for _, s in wanted], [len(m) for m in members])
+    pairs, start = [], 0
+    for (g, _), rows in zip(wanted, members):
+        # this pair's products: their rows in the list
+        local = np.zeros(len(products), dtype=np.int64)
+        local[rows] = np.arange(start, start + len(rows))
+        start += len(rows)
+        first, rounds, places = _group_plan(tables, group, g, N, lag0, ncols)
+        picked = [np.arange(len(first))[p] for p, _ in places if p is not None]
+        index = [offsets[k] + i for k, (p, i) in enumerate(places) if p is not None]
+        pairs.append((local[first], tuple((targets, local[qs]) for targets, qs in rounds),
+                      np.concatenate(picked) if picked else None, np.concatenate(index) if index else None))
+    plan = (products[q, 0], weight_of, ~tables.every_point[q], products[q], tuple(pairs), offsets[-1])
+    if len(tables.scatter_cache) >= 64:
+        tables.scatter_cache.clear()
+    tables.scatter_cache[key] = plan
+    return plan
+
+
 def flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes):
     """The sums of :func:`assemble_terms_grouped` for several quadrature
     weights at once, into flat outputs (the outputs flattened one after
@@ -199,31 +232,21 @@ def flat_sums_grouped(tables, c, B, weights, active, lag0, group, wanted, shapes
     wanted[n]`` (e.g. a rotating blade's U^2 terms with ``w`` and with
     ``w r^2``).  The blocks of every pair come from one stacked product; the
     products, and the order of each block's sums, are those of one
-    :func:`assemble_terms_grouped` call per pair into zeroed outputs."""
+    :func:`assemble_terms_grouped` call per pair into zeroed outputs (the
+    bookkeeping, :func:`_flat_plan`, kept between calls)."""
     N = B.shape[2]
-    products, offsets = tables.products, flat_offsets(shapes)
-    ncols = tuple(int(shape[1]) for shape in shapes)
-    members = [np.flatnonzero(group == g) for g, _ in wanted]
-    q = np.concatenate(members)
-    weight_of = np.repeat([s for _, s in wanted], [len(m) for m in members])
+    coefficient, weight_of, lagging, rows, pairs, size = _flat_plan(tables, group, wanted, N, int(lag0), shapes)
     weights = np.asarray(weights, dtype=float)
-    wc = c[products[q, 0]] * weights[weight_of]
-    wc[~tables.every_point[q]] *= np.asarray(active, dtype=bool)
-    blocks = _weighted_blocks(products[q], wc, B, weights)
-    sums = np.zeros((len(wanted), offsets[-1]))
-    start = 0
-    for n, ((g, _), rows) in enumerate(zip(wanted, members)):
-        # this pair's products: their rows in ``blocks``
-        local = np.zeros(len(products), dtype=np.int64)
-        local[rows] = np.arange(start, start + len(rows))
-        start += len(rows)
-        first, rounds, places = _group_plan(tables, group, g, N, int(lag0), ncols)
-        summed = blocks[local[first]]
+    wc = c[coefficient] * weights[weight_of]
+    wc[lagging] *= np.asarray(active, dtype=bool)
+    blocks = _weighted_blocks(rows, wc, B, weights)
+    sums = np.zeros((len(wanted), size))
+    for n, (first, rounds, picked, index) in enumerate(pairs):
+        summed = blocks[first]
         for targets, qs in rounds:
-            summed[targets] += blocks[local[qs]]
-        for k, (picked, index) in enumerate(places):
-            if picked is not None:
-                sums[n, offsets[k]:offsets[k + 1]][index] += summed[picked]
+            summed[targets] += blocks[qs]
+        if index is not None:
+            sums[n][index] += summed[picked]
     return sums
 
 
@@ -273,13 +296,20 @@ def _point_outer_sums(tables, wc, B, filled, values):
     return values
 
 
-def _live_shares(tables, c, B, w, active, lag0, shapes):
-    """The weighted coefficients of the products and :func:`_share_plan` of
-    those with a nonzero one."""
+def _weighted_coefficients(tables, c, w, active):
+    """The weighted coefficients ``w c`` of the products at the points
+    (the lag-decay products at every point, the others where ``active``)
+    and whether each is nonzero somewhere."""
     products = tables.products
     wc = c[products[:, 0]] * w
     wc[~tables.every_point] *= np.asarray(active, dtype=bool)
-    live = np.any(wc != 0.0, axis=1).tolist()
+    return wc, np.any(wc != 0.0, axis=1).tolist()
+
+
+def _live_shares(tables, c, B, w, active, lag0, shapes):
+    """The weighted coefficients of the products and :func:`_share_plan` of
+    those with a nonzero one."""
+    wc, live = _weighted_coefficients(tables, c, w, active)
     return wc, _share_plan(tables, live, B.shape[2], int(lag0), shapes)
 
 
@@ -326,6 +356,32 @@ def repeated_blocks(tables, filled):
     return out
 
 
+def _distinct_plan(tables, live, N, lag0, shapes):
+    """What :func:`distinct_shares_by_point` computes for the products
+    ``live`` (those with a nonzero coefficient): the filled blocks'
+    columns (one array), the distinct blocks' products in their order (the
+    ``filled`` of :func:`_point_outer_sums`) and every block's ``(distinct
+    block, factor)``.  Index bookkeeping only, the same for every call with
+    the same live products: kept per table set (read-only columns)."""
+    key = ("distinct", tuple(live), N, lag0, tuple((int(r), int(c)) for r, c in shapes))
+    if key in tables.scatter_cache:
+        return tables.scatter_cache[key]
+    columns, filled = _share_plan(tables, live, N, lag0, shapes)
+    if not columns:
+        plan = None
+    else:
+        repeats = repeated_blocks(tables, filled)
+        distinct = [n for n, (m, _) in enumerate(repeats) if m == n]
+        place = {n: d for d, n in enumerate(distinct)}
+        columns = np.concatenate(columns)
+        columns.setflags(write=False)
+        plan = (columns, [filled[n] for n in distinct], [(place[m], factor) for m, factor in repeats])
+    if len(tables.scatter_cache) >= 64:
+        tables.scatter_cache.clear()
+    tables.scatter_cache[key] = plan
+    return plan
+
+
 def distinct_shares_by_point(tables, c, B, w, active, lag0, shapes):
     """:func:`shares_by_point` with the repeated blocks (:func:`repeated_blocks`)
     computed once: ``(columns, values, sources)``, ``columns`` those of every
@@ -336,14 +392,13 @@ def distinct_shares_by_point(tables, c, B, w, active, lag0, shapes):
     distinct blocks; the repeated ones from them, to round-off.  ``c`` must
     keep the tables' multiples (``multiple_of``, ``multiple``): the model's
     coefficients, whole rows of them possibly zeroed (those of one power of
-    the flow speed, say: a family shares its power)."""
+    the flow speed, say: a family shares its power).  ``columns`` is
+    read-only (kept between calls, :func:`_distinct_plan`)."""
     N, P = B.shape[2], w.shape[0]
-    wc, (columns, filled) = _live_shares(tables, c, B, w, active, lag0, shapes)
-    if not columns:
+    wc, live = _weighted_coefficients(tables, c, w, active)
+    plan = _distinct_plan(tables, live, N, int(lag0), shapes)
+    if plan is None:
         return np.zeros(0, dtype=np.int64), np.zeros((P, 0)), []
-    repeats = repeated_blocks(tables, filled)
-    distinct = [n for n, (m, _) in enumerate(repeats) if m == n]
-    place = {n: d for d, n in enumerate(distinct)}
-    values = _point_outer_sums(tables, wc, B, [filled[n] for n in distinct], np.empty((P, len(distinct), N, N)))
-    sources = [(place[m], factor) for m, factor in repeats]
-    return np.concatenate(columns), values.reshape(P, len(distinct) * N * N), sources
+    columns, distinct, sources = plan
+    values = _point_outer_sums(tables, wc, B, distinct, np.empty((P, len(distinct), N, N)))
+    return columns, values.reshape(P, len(distinct) * N * N), list(sources)
