@@ -13,7 +13,10 @@ evaluates; the tests compare the kernels with ``lambdify`` of them.
 """
 from __future__ import annotations
 
+import ast
+import copy
 import functools
+import re
 
 import sympy as sp
 
@@ -79,6 +82,68 @@ def rotation_expressions():
     return upper, tuple(inertia[nm] for nm in energy.INERTIA_NAMES)
 
 
+def _names(tree):
+    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+
+
+class _Inline(ast.NodeTransformer):
+    """Temporaries replaced by their (already inlined) expression trees: the
+    same operations on the same operands, in the same order."""
+
+    def __init__(self, temporaries):
+        self.temporaries = temporaries
+
+    def visit_Name(self, node):
+        return copy.deepcopy(self.temporaries[node.id]) if node.id in self.temporaries else node
+
+
+class _Placeholders(ast.NodeTransformer):
+    """Input names replaced by ``x0, x1, ...`` in order of first appearance."""
+
+    def __init__(self, inputs):
+        self.inputs, self.order = inputs, []
+
+    def visit_Name(self, node):
+        if node.id not in self.inputs:
+            return node
+        if node.id not in self.order:
+            self.order.append(node.id)
+        return ast.Name(id=f"x{self.order.index(node.id)}", ctx=ast.Load())
+
+
+def grouped_outputs(block, inputs):
+    """A CSE block whose outputs are linear in ``inputs`` (names, in the
+    order of the kernel's stacked input rows) regrouped for evaluation on
+    stacked rows: ``(temporaries, groups)``, ``temporaries`` the block's
+    temporaries free of the inputs (``[(name, code)]``), each group
+    ``(code, output rows, input rows per placeholder)``: the outputs whose
+    expression trees are the same but for the input names, ``code`` that
+    tree on placeholders ``x0, x1, ...`` (each an array of the inputs'
+    rows).  The temporaries that hold inputs are inlined (each use the same
+    operations in the same order), so every output is computed by the same
+    floating-point operations as the block's own code, bit for bit."""
+    order = {name: k for k, name in enumerate(inputs)}
+    held, free = {}, []
+    for name, code in block.temporaries:
+        tree = _Inline(held).visit(ast.parse(code, mode="eval").body)
+        if _names(tree) & order.keys():
+            held[name] = tree
+        else:
+            free.append((name, code))
+    groups = {}
+    for row, code in enumerate(block.outputs):
+        tree = _Inline(held).visit(ast.parse(code, mode="eval").body)
+        abstract = _Placeholders(order.keys())
+        tree = abstract.visit(tree)
+        ast.fix_missing_locations(tree)
+        key = ast.unparse(tree)
+        rows, columns = groups.setdefault(key, ([], [[] for _ in abstract.order]))
+        rows.append(row)
+        for column, name in zip(columns, abstract.order):
+            column.append(order[name])
+    return free, [(code, rows, columns) for code, (rows, columns) in groups.items()]
+
+
 def _rotation_context():
     upper, inertia = rotation_expressions()
     block = cse_block(list(upper) + list(inertia), prefix="r", array=True)
@@ -86,7 +151,30 @@ def _rotation_context():
     targets += [f"inertia[..., {k}]" for k in range(len(inertia))]
     unpack_a = [(f"a{i + 1}{j + 1}_l", i, j) for i in range(8) for j in range(i, 8)]
     unpack_i = [(nm + "_l", k) for k, nm in enumerate(energy.INERTIA_NAMES)]
-    return {"block": block, "targets": targets, "unpack_a": unpack_a, "unpack_inertia": unpack_i}
+    # the stacked evaluation (rotate_section): inputs and outputs as rows,
+    # the upper triangle of a then the inertia integrals
+    trig, groups = grouped_outputs(block, [name for name, _, _ in unpack_a] + [name for name, _ in unpack_i])
+    # the stacked rows: a_local's 64 entries then the inertia integrals
+    # (``source``); ``x`` holds every group's inputs, placeholder by
+    # placeholder, and ``out`` every group's outputs, group by group
+    # (contiguous rows: no gather or scatter per group)
+    source = [8 * i + j for _, i, j in unpack_a] + [64 + k for k in range(len(unpack_i))]
+    inputs, stacked, out_row, start = [], [], {}, 0
+    for code, rows, columns in groups:
+        slices = []
+        for column in columns:
+            slices.append(f"x[{len(inputs)}:{len(inputs) + len(rows)}]")
+            inputs.extend(source[c] for c in column)
+        code = re.sub(r"\bx(\d+)\b", lambda m: slices[int(m.group(1))], code)
+        stacked.append({"target": f"out[{start}:{start + len(rows)}]", "code": code})
+        out_row.update({row: start + k for k, row in enumerate(rows)})
+        start += len(rows)
+    upper_index = {(i, j): k for k, (_, i, j) in enumerate(unpack_a)}
+    a_rows = [out_row[upper_index[min(i, j), max(i, j)]] for i in range(8) for j in range(8)]
+    inertia_rows = [out_row[len(unpack_a) + k] for k in range(len(unpack_i))]
+    return {"block": block, "targets": targets, "unpack_a": unpack_a, "unpack_inertia": unpack_i,
+            "trig": trig, "groups": stacked, "inputs": inputs, "a_rows": a_rows, "inertia_rows": inertia_rows,
+            "n_outputs": start}
 
 
 def _section_context():

@@ -14,6 +14,8 @@ lamina constants, density.  Plain NumPy (no compilation): scalars give
 ``a[8, 8]`` and ``inertia[n]``; arrays (broadcast together, e.g. ``l, d, beta``
 per quadrature point) give ``a[..., 8, 8]`` and ``inertia[..., n]``.
 """
+import math
+
 import numpy as np
 
 INERTIA_NAMES = ("mass", "first_x", "first_y", "plane_xx", "plane_yy", "plane_xy", "rot_xx", "rot_yy", "rot_xy", "warp", "warp_x", "warp_y", "warp_ww", )
@@ -429,127 +431,74 @@ def box_section_cus(theta, h, l, d, beta, E1, E2, G12, G13, G23, nu12, rho):
     return _symmetrize(a), inertia
 
 
+# rotate_section's stacked rows: the inputs of its groups of entries (rows
+# of a_local's 64 entries then the inertia integrals), and the rows of its
+# outputs holding a[8, 8] (the lower triangle from the upper one) and the
+# inertia integrals
+_ROTATION_INPUTS = np.array([0, 5, 6, 7, 45, 46, 47, 54, 55, 63, 64, 73, 76, 1, 3, 13, 14, 15, 29, 30, 31, 65, 2, 4, 21, 22, 23, 37, 38, 39, 66, 1, 3, 13, 14, 15, 29, 30, 31, 65, 2, 4, 21, 22, 23, 37, 38, 39, 66, 9, 27, 67, 18, 36, 68, 10, 28, 69, 9, 27, 10, 28, 18, 36, 11, 20, 12, 19, 12, 19, 11, 20, 9, 27, 67, 18, 36, 68, 10, 28, 69, 12, 19, 11, 20, 11, 20, 12, 19, 67, 69, 68, 72, 70, 71, 72, 71, 70, 70, 72, 71, 74, 75, 75, 74])
+_ROTATION_A = np.array([0, 13, 22, 14, 23, 1, 2, 3, 13, 31, 34, 36, 37, 15, 16, 17, 22, 34, 38, 41, 42, 24, 25, 26, 14, 36, 41, 32, 35, 18, 19, 20, 23, 37, 42, 35, 39, 27, 28, 29, 1, 15, 24, 18, 27, 4, 5, 6, 2, 16, 25, 19, 28, 5, 7, 8, 3, 17, 26, 20, 29, 6, 8, 9])
+_ROTATION_INERTIA = np.array([10, 21, 30, 33, 40, 43, 44, 45, 46, 11, 47, 48, 12])
+
+
 def rotate_section(a_local, inertia_local, beta):
     """Section properties in axes rotated by ``beta`` (rad) from the section's
     own axes: ``a = P^T a_local P`` with the strain rotation ``P(beta)`` and the
     inertia integrals rotated as vectors/tensors (derive.section).  Arrays:
-    ``a_local[..., 8, 8]``, ``inertia_local[..., n]``, ``beta[...]``."""
+    ``a_local[..., 8, 8]``, ``inertia_local[..., n]``, ``beta[...]``.
+
+    Evaluated on stacked rows (entry, point): the entries whose expressions
+    are the same but for their inputs as one operation on their rows
+    (``derive.produce_structure.grouped_outputs``), every entry by the same
+    floating-point operations as its own expression (the trigonometric
+    factors computed on ``beta`` as given)."""
     a_local, inertia_local = np.asarray(a_local, dtype=float), np.asarray(inertia_local, dtype=float)
-    a11_l = a_local[..., 0, 0]
-    a12_l = a_local[..., 0, 1]
-    a13_l = a_local[..., 0, 2]
-    a14_l = a_local[..., 0, 3]
-    a15_l = a_local[..., 0, 4]
-    a16_l = a_local[..., 0, 5]
-    a17_l = a_local[..., 0, 6]
-    a18_l = a_local[..., 0, 7]
-    a22_l = a_local[..., 1, 1]
-    a23_l = a_local[..., 1, 2]
-    a24_l = a_local[..., 1, 3]
-    a25_l = a_local[..., 1, 4]
-    a26_l = a_local[..., 1, 5]
-    a27_l = a_local[..., 1, 6]
-    a28_l = a_local[..., 1, 7]
-    a33_l = a_local[..., 2, 2]
-    a34_l = a_local[..., 2, 3]
-    a35_l = a_local[..., 2, 4]
-    a36_l = a_local[..., 2, 5]
-    a37_l = a_local[..., 2, 6]
-    a38_l = a_local[..., 2, 7]
-    a44_l = a_local[..., 3, 3]
-    a45_l = a_local[..., 3, 4]
-    a46_l = a_local[..., 3, 5]
-    a47_l = a_local[..., 3, 6]
-    a48_l = a_local[..., 3, 7]
-    a55_l = a_local[..., 4, 4]
-    a56_l = a_local[..., 4, 5]
-    a57_l = a_local[..., 4, 6]
-    a58_l = a_local[..., 4, 7]
-    a66_l = a_local[..., 5, 5]
-    a67_l = a_local[..., 5, 6]
-    a68_l = a_local[..., 5, 7]
-    a77_l = a_local[..., 6, 6]
-    a78_l = a_local[..., 6, 7]
-    a88_l = a_local[..., 7, 7]
-    mass_l = inertia_local[..., 0]
-    first_x_l = inertia_local[..., 1]
-    first_y_l = inertia_local[..., 2]
-    plane_xx_l = inertia_local[..., 3]
-    plane_yy_l = inertia_local[..., 4]
-    plane_xy_l = inertia_local[..., 5]
-    rot_xx_l = inertia_local[..., 6]
-    rot_yy_l = inertia_local[..., 7]
-    rot_xy_l = inertia_local[..., 8]
-    warp_l = inertia_local[..., 9]
-    warp_x_l = inertia_local[..., 10]
-    warp_y_l = inertia_local[..., 11]
-    warp_ww_l = inertia_local[..., 12]
     shape = _shape(a_local[..., 0, 0], inertia_local[..., 0], beta)
-    a = np.zeros(shape + (8, 8))
-    inertia = np.zeros(shape + (13,))
+    n = math.prod(shape)
+    if a_local.shape[:-2] != shape:
+        a_local = np.broadcast_to(a_local, shape + (8, 8))
+    if inertia_local.shape[:-1] != shape:
+        inertia_local = np.broadcast_to(inertia_local, shape + (13,))
+    x = np.concatenate((a_local.reshape(n, 64).T, inertia_local.reshape(n, 13).T))[_ROTATION_INPUTS]
     r0 = np.cos(beta)
     r1 = np.sin(beta)
     r2 = r0*r0
     r3 = r1*r1
     r4 = r0*r1
     r5 = 2.0*r4
-    r6 = a23_l*r5
-    r7 = a25_l*r4
-    r8 = a34_l*r4
-    r9 = a24_l*r4 - a35_l*r4
-    r10 = a45_l*r5
-    r11 = plane_xy_l*r5
     r12 = -r2 + r3
-    r13 = r5*rot_xy_l
-
-    a[..., 0, 0] = a11_l
-    a[..., 0, 1] = a12_l*r0 - a13_l*r1
-    a[..., 0, 2] = a12_l*r1 + a13_l*r0
-    a[..., 0, 3] = a14_l*r0 - a15_l*r1
-    a[..., 0, 4] = a14_l*r1 + a15_l*r0
-    a[..., 0, 5] = a16_l
-    a[..., 0, 6] = a17_l
-    a[..., 0, 7] = a18_l
-    a[..., 1, 1] = a22_l*r2 + a33_l*r3 - r6
-    a[..., 1, 2] = a22_l*r4 + a23_l*r2 - a23_l*r3 - a33_l*r4
-    a[..., 1, 3] = a24_l*r2 + a35_l*r3 - r7 - r8
-    a[..., 1, 4] = a25_l*r2 - a34_l*r3 + r9
-    a[..., 1, 5] = a26_l*r0 - a36_l*r1
-    a[..., 1, 6] = a27_l*r0 - a37_l*r1
-    a[..., 1, 7] = a28_l*r0 - a38_l*r1
-    a[..., 2, 2] = a22_l*r3 + a33_l*r2 + r6
-    a[..., 2, 3] = -a25_l*r3 + a34_l*r2 + r9
-    a[..., 2, 4] = a24_l*r3 + a35_l*r2 + r7 + r8
-    a[..., 2, 5] = a26_l*r1 + a36_l*r0
-    a[..., 2, 6] = a27_l*r1 + a37_l*r0
-    a[..., 2, 7] = a28_l*r1 + a38_l*r0
-    a[..., 3, 3] = a44_l*r2 + a55_l*r3 - r10
-    a[..., 3, 4] = a44_l*r4 + a45_l*r2 - a45_l*r3 - a55_l*r4
-    a[..., 3, 5] = a46_l*r0 - a56_l*r1
-    a[..., 3, 6] = a47_l*r0 - a57_l*r1
-    a[..., 3, 7] = a48_l*r0 - a58_l*r1
-    a[..., 4, 4] = a44_l*r3 + a55_l*r2 + r10
-    a[..., 4, 5] = a46_l*r1 + a56_l*r0
-    a[..., 4, 6] = a47_l*r1 + a57_l*r0
-    a[..., 4, 7] = a48_l*r1 + a58_l*r0
-    a[..., 5, 5] = a66_l
-    a[..., 5, 6] = a67_l
-    a[..., 5, 7] = a68_l
-    a[..., 6, 6] = a77_l
-    a[..., 6, 7] = a78_l
-    a[..., 7, 7] = a88_l
-    inertia[..., 0] = mass_l
-    inertia[..., 1] = first_x_l*r0 - first_y_l*r1
-    inertia[..., 2] = first_x_l*r1 + first_y_l*r0
-    inertia[..., 3] = plane_xx_l*r2 + plane_yy_l*r3 - r11
-    inertia[..., 4] = plane_xx_l*r3 + plane_yy_l*r2 + r11
-    inertia[..., 5] = plane_xx_l*r0*r1 - plane_xy_l*r12 - plane_yy_l*r4
-    inertia[..., 6] = -r13 + r2*rot_xx_l + r3*rot_yy_l
-    inertia[..., 7] = r13 + r2*rot_yy_l + r3*rot_xx_l
-    inertia[..., 8] = r0*r1*rot_xx_l - r12*rot_xy_l - r4*rot_yy_l
-    inertia[..., 9] = warp_l
-    inertia[..., 10] = r0*warp_x_l - r1*warp_y_l
-    inertia[..., 11] = r0*warp_y_l + r1*warp_x_l
-    inertia[..., 12] = warp_ww_l
-
-    return _symmetrize(a), inertia
+    # the trigonometric factors per point, as rows
+    if np.shape(r0) != shape:
+        r0 = np.broadcast_to(r0, shape)
+        r1 = np.broadcast_to(r1, shape)
+        r2 = np.broadcast_to(r2, shape)
+        r3 = np.broadcast_to(r3, shape)
+        r4 = np.broadcast_to(r4, shape)
+        r5 = np.broadcast_to(r5, shape)
+        r12 = np.broadcast_to(r12, shape)
+    r0 = r0.reshape(n)
+    r1 = r1.reshape(n)
+    r2 = r2.reshape(n)
+    r3 = r3.reshape(n)
+    r4 = r4.reshape(n)
+    r5 = r5.reshape(n)
+    r12 = r12.reshape(n)
+    out = np.empty((49, n))
+    out[0:13] = x[0:13]
+    out[13:22] = x[13:22] * r0 - x[22:31] * r1
+    out[22:31] = x[31:40] * r1 + x[40:49] * r0
+    out[31:34] = x[49:52] * r2 + x[52:55] * r3 - x[55:58] * r5
+    out[34:36] = x[58:60] * r4 + x[60:62] * r2 - x[60:62] * r3 - x[62:64] * r4
+    out[36:37] = x[64:65] * r2 + x[65:66] * r3 - x[66:67] * r4 - x[67:68] * r4
+    out[37:38] = x[68:69] * r2 - x[69:70] * r3 + (x[70:71] * r4 - x[71:72] * r4)
+    out[38:41] = x[72:75] * r3 + x[75:78] * r2 + x[78:81] * r5
+    out[41:42] = -x[81:82] * r3 + x[82:83] * r2 + (x[83:84] * r4 - x[84:85] * r4)
+    out[42:43] = x[85:86] * r3 + x[86:87] * r2 + x[87:88] * r4 + x[88:89] * r4
+    out[43:44] = x[89:90] * r0 * r1 - x[90:91] * r12 - x[91:92] * r4
+    out[44:45] = -(r5 * x[92:93]) + r2 * x[93:94] + r3 * x[94:95]
+    out[45:46] = r5 * x[95:96] + r2 * x[96:97] + r3 * x[97:98]
+    out[46:47] = r0 * r1 * x[98:99] - r12 * x[99:100] - r4 * x[100:101]
+    out[47:48] = r0 * x[101:102] - r1 * x[102:103]
+    out[48:49] = r0 * x[103:104] + r1 * x[104:105]
+    a = np.ascontiguousarray(out[_ROTATION_A].T).reshape(shape + (8, 8))
+    inertia = np.ascontiguousarray(out[_ROTATION_INERTIA].T).reshape(shape + (13,))
+    return a, inertia

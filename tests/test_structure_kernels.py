@@ -54,6 +54,41 @@ def test_rotate_section_kernel_equals_sympy():
     assert np.allclose(it, [float(e.subs(values)) for e in inertia], rtol=1e-12, atol=1e-12)
 
 
+def _rotation_entry_by_entry(a_l, inertia_l, beta):
+    """``rotate_section`` as its CSE block reads, one assignment per entry
+    (the straight evaluation the grouped kernel regroups)."""
+    context = produce_structure._rotation_context()
+    names = {"np": np, "beta": beta}
+    names.update({name: a_l[..., i, j] for name, i, j in context["unpack_a"]})
+    names.update({name: inertia_l[..., k] for name, k in context["unpack_inertia"]})
+    shape = np.broadcast_shapes(a_l.shape[:-2], inertia_l.shape[:-1], np.shape(beta))
+    a, inertia = np.zeros(shape + (8, 8)), np.zeros(shape + (len(energy.INERTIA_NAMES),))
+    names.update(a=a, inertia=inertia)
+    block = context["block"]
+    code = [f"{name} = {expr}" for name, expr in block.temporaries]
+    code += [f"{target} = {expr}" for target, expr in zip(context["targets"], block.outputs)]
+    exec("\n".join(code), names)
+    upper_rows, upper_cols = np.triu_indices(8, 1)
+    a[..., upper_cols, upper_rows] = a[..., upper_rows, upper_cols]
+    return a, inertia
+
+
+@pytest.mark.parametrize("shapes", [((144,), (144,)), ((), ()), ((7, 3), (3,)), ((5,), ())])
+def test_rotate_section_grouped_equals_entry_by_entry_bit_for_bit(shapes):
+    """The grouped evaluation (``produce_structure.grouped_outputs``) does
+    every entry's own floating-point operations: the same bits, signed
+    zeros included (a zero twist, untwisted tables: many exact zeros)."""
+    points, twist = shapes
+    values = np.array([0.0, -0.0, 1.5, -2.25, 3e-300, -7e5])
+    for beta in (np.zeros(twist), RNG.normal(size=twist)):
+        a_l = values[RNG.integers(0, len(values), points + (8, 8))] * RNG.uniform(0.5, 2.0, points + (8, 8))
+        inertia_l = values[RNG.integers(0, len(values), points + (len(energy.INERTIA_NAMES),))]
+        for got, ref in zip(structure_section.rotate_section(a_l, inertia_l, beta),
+                            _rotation_entry_by_entry(a_l, inertia_l, beta)):
+            assert got.shape == ref.shape and got.flags.c_contiguous
+            assert np.array_equal(got.view(np.int64), ref.view(np.int64))
+
+
 @pytest.mark.parametrize("variant", [v.name for v in weak_form.VARIANTS])
 def test_assembly_kernel_equals_term_tables(variant):
     """One quadrature point with random basis values: the kernel's M, G, K
