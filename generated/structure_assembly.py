@@ -146,7 +146,14 @@ def _coefficients(coefficients, a, inertia, cf, Omega):
     return coefficients(a, inertia, cf, Omega)
 
 
-def _first_blocks(test, trial, c, B, w):
+def _row_blocks(terms, rows, c, B, w):
+    """``(B_test * w c) @ B_trial^T`` of the term rows ``rows`` (an index
+    array), their trial functions gathered for these rows only."""
+    test, trial = B[terms[rows, 1], terms[rows, 2]], B[terms[rows, 3], terms[rows, 4]]
+    return np.matmul(test * (c[rows] * w)[:, None, :], trial.transpose(0, 2, 1))
+
+
+def _first_blocks(terms, c, B, w):
     """``(test * w c) @ trial^T`` of every row, the rows whose coefficient is
     zero at every point left zero instead (e.g. the gyroscopic and
     centrifugal rows at rest, the warping rows of a section without
@@ -155,10 +162,10 @@ def _first_blocks(test, trial, c, B, w):
     adding +-0, so the operators are the same, bit for bit."""
     live = (c != 0.0).any(axis=1)
     if live.all() or not (np.isfinite(B).all() and np.isfinite(w).all()):
-        return np.matmul(test * (c * w)[:, None, :], trial.transpose(0, 2, 1))
+        return _row_blocks(terms, np.arange(len(terms)), c, B, w)
     rows = np.flatnonzero(live)
-    blocks = np.zeros((len(c),) + test.shape[1:2] * 2)
-    blocks[rows] = np.matmul(test[rows] * (c[rows] * w)[:, None, :], trial[rows].transpose(0, 2, 1))
+    blocks = np.zeros((len(c),) + (B.shape[2],) * 2)
+    blocks[rows] = _row_blocks(terms, rows, c, B, w)
     return blocks
 
 
@@ -166,21 +173,21 @@ def assemble_terms_sets(terms, cs, B, w, nfields):
     """``[assemble_terms(terms, c, B, w, nfields) for c in cs]`` with a row's
     block computed once where its coefficients are the same in every set
     (e.g. the mass and elastic rows of one structure at several rotation
-    speeds): the same products and sums as one call per set, bit for bit."""
+    speeds): the same products and sums as one call per set, bit for bit
+    (the trial functions gathered only for the rows computed)."""
     N = B.shape[2]
     n = nfields * N
-    test, trial = B[terms[:, 1], terms[:, 2]], B[terms[:, 3], terms[:, 4]]
     layout = _block_layout(terms, nfields, N) if len(terms) else ()
     first, operators = None, []
     for c in cs:
         out = np.zeros((len(OPERATORS), n, n))
         if len(terms):
             if first is None:
-                first = blocks = _first_blocks(test, trial, c, B, w)
+                first = blocks = _first_blocks(terms, c, B, w)
             else:
                 rows = np.flatnonzero(np.any(c != cs[0], axis=1))
                 blocks = first.copy()
-                blocks[rows] = np.matmul(test[rows] * (c[rows] * w)[:, None, :], trial[rows].transpose(0, 2, 1))
+                blocks[rows] = _row_blocks(terms, rows, c, B, w)
             flat = out.reshape(-1)
             for rows, index in layout:
                 flat[index] += blocks[rows]
