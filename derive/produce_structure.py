@@ -97,18 +97,42 @@ class _Inline(ast.NodeTransformer):
         return copy.deepcopy(self.temporaries[node.id]) if node.id in self.temporaries else node
 
 
-class _Placeholders(ast.NodeTransformer):
-    """Input names replaced by ``x0, x1, ...`` in order of first appearance."""
+def _signed_tree(node, inputs, negate=False):
+    """An expression tree linear in ``inputs`` as nested ``("+", l, r)``,
+    ``("*", l, r)``, input leaves ``("x", name, sign)`` and other leaves
+    ``("c", code)``, the minus signs moved onto the inputs: ``a - b = a +
+    (-b)``, ``-(a b) = (-a) b`` and ``-(a + b) = (-a) + (-b)`` hold exactly
+    in IEEE arithmetic (rounding is symmetric), so the tree computes the
+    same bits as the code it was read from (NaNs aside: their signs)."""
+    if isinstance(node, ast.Name) and node.id in inputs:
+        return ("x", node.id, -1.0 if negate else 1.0)
+    if not (_names(node) & inputs):
+        code = ast.unparse(node)       # one operand: parenthesized
+        return ("c", f"(-({code}))" if negate else f"({code})")
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+        return _signed_tree(node.operand, inputs, not negate)
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub)):
+        return ("+", _signed_tree(node.left, inputs, negate),
+                _signed_tree(node.right, inputs, negate != isinstance(node.op, ast.Sub)))
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Mult):
+        # linear in the inputs: one factor holds them, the sign goes there
+        left_holds = bool(_names(node.left) & inputs)
+        return ("*", _signed_tree(node.left, inputs, negate and left_holds),
+                _signed_tree(node.right, inputs, negate and not left_holds))
+    raise ValueError(f"grouped_outputs: unsupported expression {ast.unparse(node)}")
 
-    def __init__(self, inputs):
-        self.inputs, self.order = inputs, []
 
-    def visit_Name(self, node):
-        if node.id not in self.inputs:
-            return node
-        if node.id not in self.order:
-            self.order.append(node.id)
-        return ast.Name(id=f"x{self.order.index(node.id)}", ctx=ast.Load())
+def _canonical(tree):
+    """``(key, leaves)``: the tree with the operands of every sum and
+    product in a fixed order (``a + b = b + a``, ``a b = b a``, exactly), as
+    a string with the inputs as ``X``, and its input leaves ``(name, sign)``
+    in that order."""
+    if tree[0] == "x":
+        return "X", [(tree[1], tree[2])]
+    if tree[0] == "c":
+        return tree[1], []
+    parts = sorted((_canonical(tree[1]), _canonical(tree[2])), key=lambda part: part[0])
+    return f"({parts[0][0]} {tree[0]} {parts[1][0]})", parts[0][1] + parts[1][1]
 
 
 def grouped_outputs(block, inputs):
@@ -116,11 +140,13 @@ def grouped_outputs(block, inputs):
     order of the kernel's stacked input rows) regrouped for evaluation on
     stacked rows: ``(temporaries, groups)``, ``temporaries`` the block's
     temporaries free of the inputs (``[(name, code)]``), each group
-    ``(code, output rows, input rows per placeholder)``: the outputs whose
-    expression trees are the same but for the input names, ``code`` that
-    tree on placeholders ``x0, x1, ...`` (each an array of the inputs'
-    rows).  The temporaries that hold inputs are inlined (each use the same
-    operations in the same order), so every output is computed by the same
+    ``(code, output rows, [(input row, sign)] per placeholder)``: the
+    outputs whose expression trees are the same up to the order of the
+    operands of sums and products and the signs of the inputs
+    (:func:`_signed_tree`, :func:`_canonical`), ``code`` that tree on
+    placeholders ``x0, x1, ...`` (each the signed inputs' rows, one per
+    occurrence).  The temporaries that hold inputs are inlined (each use
+    the same operations), so every output is computed by the same
     floating-point operations as the block's own code, bit for bit."""
     order = {name: k for k, name in enumerate(inputs)}
     held, free = {}, []
@@ -133,15 +159,17 @@ def grouped_outputs(block, inputs):
     groups = {}
     for row, code in enumerate(block.outputs):
         tree = _Inline(held).visit(ast.parse(code, mode="eval").body)
-        abstract = _Placeholders(order.keys())
-        tree = abstract.visit(tree)
-        ast.fix_missing_locations(tree)
-        key = ast.unparse(tree)
-        rows, columns = groups.setdefault(key, ([], [[] for _ in abstract.order]))
+        key, leaves = _canonical(_signed_tree(tree, set(order)))
+        rows, columns = groups.setdefault(key, ([], [[] for _ in leaves]))
         rows.append(row)
-        for column, name in zip(columns, abstract.order):
-            column.append(order[name])
-    return free, [(code, rows, columns) for code, (rows, columns) in groups.items()]
+        for column, (name, sign) in zip(columns, leaves):
+            column.append((order[name], sign))
+    out = []
+    for key, (rows, columns) in groups.items():
+        count = iter(range(len(columns)))
+        code = re.sub(r"\bX\b", lambda _: f"x{next(count)}", key)
+        out.append((code, rows, columns))
+    return free, out
 
 
 def _rotation_context():
@@ -159,22 +187,31 @@ def _rotation_context():
     # placeholder, and ``out`` every group's outputs, group by group
     # (contiguous rows: no gather or scatter per group)
     source = [8 * i + j for _, i, j in unpack_a] + [64 + k for k in range(len(unpack_i))]
-    inputs, stacked, out_row, start = [], [], {}, 0
+    inputs, signs, stacked, out_row = [], [], [], {}
+    n_inputs = sum(len(rows) * len(columns) for _, rows, columns in groups)
+    start = n_inputs
     for code, rows, columns in groups:
         slices = []
         for column in columns:
             slices.append(f"x[{len(inputs)}:{len(inputs) + len(rows)}]")
-            inputs.extend(source[c] for c in column)
+            inputs.extend(source[c] for c, _ in column)
+            signs.extend(sign for _, sign in column)
+        if code == "x0":
+            # an entry unchanged by the rotation: read from its input rows
+            first = len(inputs) - len(rows)
+            out_row.update({row: first + k for k, row in enumerate(rows)})
+            continue
         code = re.sub(r"\bx(\d+)\b", lambda m: slices[int(m.group(1))], code)
-        stacked.append({"target": f"out[{start}:{start + len(rows)}]", "code": code})
+        stacked.append({"target": f"x[{start}:{start + len(rows)}]", "code": code})
         out_row.update({row: start + k for k, row in enumerate(rows)})
         start += len(rows)
     upper_index = {(i, j): k for k, (_, i, j) in enumerate(unpack_a)}
     a_rows = [out_row[upper_index[min(i, j), max(i, j)]] for i in range(8) for j in range(8)]
     inertia_rows = [out_row[len(unpack_a) + k] for k in range(len(unpack_i))]
     return {"block": block, "targets": targets, "unpack_a": unpack_a, "unpack_inertia": unpack_i,
-            "trig": trig, "groups": stacked, "inputs": inputs, "a_rows": a_rows, "inertia_rows": inertia_rows,
-            "n_outputs": start}
+            "trig": trig, "groups": stacked, "inputs": inputs, "signs": signs if min(signs) < 0.0 else None,
+            "n_inputs": n_inputs, "a_rows": a_rows, "inertia_rows": inertia_rows,
+            "n_rows": start}
 
 
 def _section_context():

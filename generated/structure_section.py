@@ -431,13 +431,14 @@ def box_section_cus(theta, h, l, d, beta, E1, E2, G12, G13, G23, nu12, rho):
     return _symmetrize(a), inertia
 
 
-# rotate_section's stacked rows: the inputs of its groups of entries (rows
-# of a_local's 64 entries then the inertia integrals), and the rows of its
-# outputs holding a[8, 8] (the lower triangle from the upper one) and the
-# inertia integrals
-_ROTATION_INPUTS = np.array([0, 5, 6, 7, 45, 46, 47, 54, 55, 63, 64, 73, 76, 1, 3, 13, 14, 15, 29, 30, 31, 65, 2, 4, 21, 22, 23, 37, 38, 39, 66, 1, 3, 13, 14, 15, 29, 30, 31, 65, 2, 4, 21, 22, 23, 37, 38, 39, 66, 9, 27, 67, 18, 36, 68, 10, 28, 69, 9, 27, 10, 28, 18, 36, 11, 20, 12, 19, 12, 19, 11, 20, 9, 27, 67, 18, 36, 68, 10, 28, 69, 12, 19, 11, 20, 11, 20, 12, 19, 67, 69, 68, 72, 70, 71, 72, 71, 70, 70, 72, 71, 74, 75, 75, 74])
-_ROTATION_A = np.array([0, 13, 22, 14, 23, 1, 2, 3, 13, 31, 34, 36, 37, 15, 16, 17, 22, 34, 38, 41, 42, 24, 25, 26, 14, 36, 41, 32, 35, 18, 19, 20, 23, 37, 42, 35, 39, 27, 28, 29, 1, 15, 24, 18, 27, 4, 5, 6, 2, 16, 25, 19, 28, 5, 7, 8, 3, 17, 26, 20, 29, 6, 8, 9])
-_ROTATION_INERTIA = np.array([10, 21, 30, 33, 40, 43, 44, 45, 46, 11, 47, 48, 12])
+# rotate_section's stacked rows: the signed inputs of its groups of entries
+# (rows of a_local's 64 entries then of the inertia integrals), then the
+# groups' outputs; the rows holding a[8, 8] (the lower triangle from the
+# upper one) and the inertia integrals
+_ROTATION_INPUTS = np.array([0, 5, 6, 7, 45, 46, 47, 54, 55, 63, 64, 73, 76, 1, 2, 3, 4, 13, 14, 15, 21, 22, 23, 29, 30, 31, 37, 38, 39, 65, 66, 74, 75, 2, 1, 4, 3, 21, 22, 23, 13, 14, 15, 37, 38, 39, 29, 30, 31, 66, 65, 75, 74, 9, 18, 27, 36, 67, 68, 18, 9, 36, 27, 68, 67, 10, 10, 28, 28, 69, 69, 10, 28, 9, 27, 10, 28, 18, 36, 11, 20, 20, 11, 12, 12, 19, 19, 12, 19, 19, 12, 11, 11, 20, 20, 67, 69, 68, 70, 71, 72, 72, 71, 70, 70, 72, 71])
+_ROTATION_SIGNS = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0])[:, None]
+_ROTATION_A = np.array([0, 107, 108, 109, 110, 1, 2, 3, 107, 127, 133, 135, 137, 111, 112, 113, 108, 133, 128, 138, 136, 114, 115, 116, 109, 135, 138, 129, 134, 117, 118, 119, 110, 137, 136, 134, 130, 120, 121, 122, 1, 111, 114, 117, 120, 4, 5, 6, 2, 112, 115, 118, 121, 5, 7, 8, 3, 113, 116, 119, 122, 6, 8, 9])
+_ROTATION_INERTIA = np.array([10, 123, 124, 131, 132, 139, 140, 141, 142, 11, 125, 126, 12])
 
 
 def rotate_section(a_local, inertia_local, beta):
@@ -447,10 +448,11 @@ def rotate_section(a_local, inertia_local, beta):
     ``a_local[..., 8, 8]``, ``inertia_local[..., n]``, ``beta[...]``.
 
     Evaluated on stacked rows (entry, point): the entries whose expressions
-    are the same but for their inputs as one operation on their rows
-    (``derive.produce_structure.grouped_outputs``), every entry by the same
-    floating-point operations as its own expression (the trigonometric
-    factors computed on ``beta`` as given)."""
+    are the same up to operand order and the inputs' signs as one
+    operation on their rows (``derive.produce_structure.grouped_outputs``),
+    every entry by the same floating-point operations as its own expression
+    (``a - b = a + (-b)``, ``-(a b) = (-a) b``, commuted operands: exact),
+    the trigonometric factors computed on ``beta`` as given."""
     a_local, inertia_local = np.asarray(a_local, dtype=float), np.asarray(inertia_local, dtype=float)
     shape = _shape(a_local[..., 0, 0], inertia_local[..., 0], beta)
     n = math.prod(shape)
@@ -458,7 +460,10 @@ def rotate_section(a_local, inertia_local, beta):
         a_local = np.broadcast_to(a_local, shape + (8, 8))
     if inertia_local.shape[:-1] != shape:
         inertia_local = np.broadcast_to(inertia_local, shape + (13,))
-    x = np.concatenate((a_local.reshape(n, 64).T, inertia_local.reshape(n, 13).T))[_ROTATION_INPUTS]
+    x = np.empty((143, n))
+    np.take(np.concatenate((a_local.reshape(n, 64).T, inertia_local.reshape(n, 13).T)), _ROTATION_INPUTS,
+            axis=0, out=x[:107])
+    x[:107] *= _ROTATION_SIGNS
     r0 = np.cos(beta)
     r1 = np.sin(beta)
     r2 = r0*r0
@@ -482,23 +487,14 @@ def rotate_section(a_local, inertia_local, beta):
     r4 = r4.reshape(n)
     r5 = r5.reshape(n)
     r12 = r12.reshape(n)
-    out = np.empty((49, n))
-    out[0:13] = x[0:13]
-    out[13:22] = x[13:22] * r0 - x[22:31] * r1
-    out[22:31] = x[31:40] * r1 + x[40:49] * r0
-    out[31:34] = x[49:52] * r2 + x[52:55] * r3 - x[55:58] * r5
-    out[34:36] = x[58:60] * r4 + x[60:62] * r2 - x[60:62] * r3 - x[62:64] * r4
-    out[36:37] = x[64:65] * r2 + x[65:66] * r3 - x[66:67] * r4 - x[67:68] * r4
-    out[37:38] = x[68:69] * r2 - x[69:70] * r3 + (x[70:71] * r4 - x[71:72] * r4)
-    out[38:41] = x[72:75] * r3 + x[75:78] * r2 + x[78:81] * r5
-    out[41:42] = -x[81:82] * r3 + x[82:83] * r2 + (x[83:84] * r4 - x[84:85] * r4)
-    out[42:43] = x[85:86] * r3 + x[86:87] * r2 + x[87:88] * r4 + x[88:89] * r4
-    out[43:44] = x[89:90] * r0 * r1 - x[90:91] * r12 - x[91:92] * r4
-    out[44:45] = -(r5 * x[92:93]) + r2 * x[93:94] + r3 * x[94:95]
-    out[45:46] = r5 * x[95:96] + r2 * x[96:97] + r3 * x[97:98]
-    out[46:47] = r0 * r1 * x[98:99] - r12 * x[99:100] - r4 * x[100:101]
-    out[47:48] = r0 * x[101:102] - r1 * x[102:103]
-    out[48:49] = r0 * x[103:104] + r1 * x[104:105]
-    a = np.ascontiguousarray(out[_ROTATION_A].T).reshape(shape + (8, 8))
-    inertia = np.ascontiguousarray(out[_ROTATION_INERTIA].T).reshape(shape + (13,))
+    x[107:127] = (((r0) * x[13:33]) + ((r1) * x[33:53]))
+    x[127:133] = ((((r2) * x[53:59]) + ((r3) * x[59:65])) + ((r5) * x[65:71]))
+    x[133:135] = (((((r2) * x[71:73]) + ((r4) * x[73:75])) + ((r3) * x[75:77])) + ((r4) * x[77:79]))
+    x[135:137] = (((((r2) * x[79:81]) + ((r3) * x[81:83])) + ((r4) * x[83:85])) + ((r4) * x[85:87]))
+    x[137:139] = ((((r2) * x[87:89]) + ((r3) * x[89:91])) + (((r4) * x[91:93]) + ((r4) * x[93:95])))
+    x[139:140] = (((((r0) * x[95:96]) * (r1)) + ((r12) * x[96:97])) + ((r4) * x[97:98]))
+    x[140:142] = ((((r2) * x[98:100]) + ((r5) * x[100:102])) + ((r3) * x[102:104]))
+    x[142:143] = ((((r0 * r1) * x[104:105]) + ((r12) * x[105:106])) + ((r4) * x[106:107]))
+    a = np.ascontiguousarray(x[_ROTATION_A].T).reshape(shape + (8, 8))
+    inertia = np.ascontiguousarray(x[_ROTATION_INERTIA].T).reshape(shape + (13,))
     return a, inertia

@@ -76,7 +76,8 @@ def _rotation_entry_by_entry(a_l, inertia_l, beta):
 @pytest.mark.parametrize("shapes", [((144,), (144,)), ((), ()), ((7, 3), (3,)), ((5,), ())])
 def test_rotate_section_grouped_equals_entry_by_entry_bit_for_bit(shapes):
     """The grouped evaluation (``produce_structure.grouped_outputs``) does
-    every entry's own floating-point operations: the same bits, signed
+    every entry's own floating-point operations up to exact rewrites
+    (commuted operands, minus signs on the inputs): the same bits, signed
     zeros included (a zero twist, untwisted tables: many exact zeros)."""
     points, twist = shapes
     values = np.array([0.0, -0.0, 1.5, -2.25, 3e-300, -7e5])
