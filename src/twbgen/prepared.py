@@ -32,6 +32,8 @@ point.  The matrices equal those of
 """
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from dataclasses import replace
 
@@ -276,13 +278,14 @@ class AeroelasticModel:
         # (scattered column adds cost more than the products): the U^2 parts
         # operator by operator, the U-linear shares block by block (each N*N
         # run of ``used`` is one block of one operator, row-major)
-        starts = np.cumsum([0] + [rows * cols for rows, cols in shapes])
+        # (index bookkeeping on Python ints: a dozen blocks)
+        starts = list(itertools.accumulate((rows * cols for rows, cols in shapes), initial=0))
         filled = np.logical_or.reduceat((T2 != 0.0) | (T2r != 0.0), starts[:-1]).tolist()
         square = [slice(a, b) for a, b, f in zip(starts[:-1], starts[1:], filled) if f]
-        firsts = used[::N * N]
-        ops = np.searchsorted(starts, firsts, side="right") - 1
-        rows, cols = np.divmod(firsts - starts[ops], np.array([sh[1] for sh in shapes])[ops])
-        blocks = [(self._OPERATORS[k], row, col) for k, row, col in zip(ops.tolist(), rows.tolist(), cols.tolist())]
+        blocks = []
+        for first in used[::N * N].tolist():
+            k = bisect.bisect_right(starts, first) - 1
+            blocks.append((self._OPERATORS[k], *divmod(first - starts[k], shapes[k][1])))
         return {"shapes": shapes, "T0": T0, "T1": np.ascontiguousarray(T1), "blocks": blocks, "sources": sources,
                 "square": [(sl, T2[sl].copy(), T2r[sl].copy()) for sl in square], "template": template}
 
