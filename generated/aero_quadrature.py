@@ -199,7 +199,7 @@ def _flat_plan(tables, group, wanted, N, lag0, shapes):
     indices of each output's entries, all outputs at once: no entry is
     listed twice).  Kept per table set."""
     ncols = tuple(int(shape[1]) for shape in shapes)
-    key = ("flat", group.tobytes(), tuple(wanted), N, lag0, ncols)
+    key = ("flat", group.tobytes(), tuple(wanted), N, lag0, tuple((int(r), int(c)) for r, c in shapes))
     if key in tables.scatter_cache:
         return tables.scatter_cache[key]
     products, offsets = tables.products, flat_offsets(shapes)
