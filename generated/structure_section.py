@@ -14,6 +14,8 @@ lamina constants, density.  Plain NumPy (no compilation): scalars give
 ``a[8, 8]`` and ``inertia[n]``; arrays (broadcast together, e.g. ``l, d, beta``
 per quadrature point) give ``a[..., 8, 8]`` and ``inertia[..., n]``.
 """
+import math
+
 import numpy as np
 
 INERTIA_NAMES = ("mass", "first_x", "first_y", "plane_xx", "plane_yy", "plane_xy", "rot_xx", "rot_yy", "rot_xy", "warp", "warp_x", "warp_y", "warp_ww", )
@@ -429,127 +431,70 @@ def box_section_cus(theta, h, l, d, beta, E1, E2, G12, G13, G23, nu12, rho):
     return _symmetrize(a), inertia
 
 
+# rotate_section's stacked rows: the signed inputs of its groups of entries
+# (rows of a_local's 64 entries then of the inertia integrals), then the
+# groups' outputs; the rows holding a[8, 8] (the lower triangle from the
+# upper one) and the inertia integrals
+_ROTATION_INPUTS = np.array([0, 5, 6, 7, 45, 46, 47, 54, 55, 63, 64, 73, 76, 1, 2, 3, 4, 13, 14, 15, 21, 22, 23, 29, 30, 31, 37, 38, 39, 65, 66, 74, 75, 2, 1, 4, 3, 21, 22, 23, 13, 14, 15, 37, 38, 39, 29, 30, 31, 66, 65, 75, 74, 9, 18, 27, 36, 67, 68, 18, 9, 36, 27, 68, 67, 10, 10, 28, 28, 69, 69, 10, 28, 9, 27, 10, 28, 18, 36, 11, 20, 20, 11, 12, 12, 19, 19, 12, 19, 19, 12, 11, 11, 20, 20, 67, 69, 68, 70, 71, 72, 72, 71, 70, 70, 72, 71])
+_ROTATION_SIGNS = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0])[:, None]
+_ROTATION_A = np.array([0, 107, 108, 109, 110, 1, 2, 3, 107, 127, 133, 135, 137, 111, 112, 113, 108, 133, 128, 138, 136, 114, 115, 116, 109, 135, 138, 129, 134, 117, 118, 119, 110, 137, 136, 134, 130, 120, 121, 122, 1, 111, 114, 117, 120, 4, 5, 6, 2, 112, 115, 118, 121, 5, 7, 8, 3, 113, 116, 119, 122, 6, 8, 9])
+_ROTATION_INERTIA = np.array([10, 123, 124, 131, 132, 139, 140, 141, 142, 11, 125, 126, 12])
+
+
 def rotate_section(a_local, inertia_local, beta):
     """Section properties in axes rotated by ``beta`` (rad) from the section's
     own axes: ``a = P^T a_local P`` with the strain rotation ``P(beta)`` and the
     inertia integrals rotated as vectors/tensors (derive.section).  Arrays:
-    ``a_local[..., 8, 8]``, ``inertia_local[..., n]``, ``beta[...]``."""
+    ``a_local[..., 8, 8]``, ``inertia_local[..., n]``, ``beta[...]``.
+
+    Evaluated on stacked rows (entry, point): the entries whose expressions
+    are the same up to operand order and the inputs' signs as one
+    operation on their rows (``derive.produce_structure.grouped_outputs``),
+    every entry by the same floating-point operations as its own expression
+    (``a - b = a + (-b)``, ``-(a b) = (-a) b``, commuted operands: exact),
+    the trigonometric factors computed on ``beta`` as given."""
     a_local, inertia_local = np.asarray(a_local, dtype=float), np.asarray(inertia_local, dtype=float)
-    a11_l = a_local[..., 0, 0]
-    a12_l = a_local[..., 0, 1]
-    a13_l = a_local[..., 0, 2]
-    a14_l = a_local[..., 0, 3]
-    a15_l = a_local[..., 0, 4]
-    a16_l = a_local[..., 0, 5]
-    a17_l = a_local[..., 0, 6]
-    a18_l = a_local[..., 0, 7]
-    a22_l = a_local[..., 1, 1]
-    a23_l = a_local[..., 1, 2]
-    a24_l = a_local[..., 1, 3]
-    a25_l = a_local[..., 1, 4]
-    a26_l = a_local[..., 1, 5]
-    a27_l = a_local[..., 1, 6]
-    a28_l = a_local[..., 1, 7]
-    a33_l = a_local[..., 2, 2]
-    a34_l = a_local[..., 2, 3]
-    a35_l = a_local[..., 2, 4]
-    a36_l = a_local[..., 2, 5]
-    a37_l = a_local[..., 2, 6]
-    a38_l = a_local[..., 2, 7]
-    a44_l = a_local[..., 3, 3]
-    a45_l = a_local[..., 3, 4]
-    a46_l = a_local[..., 3, 5]
-    a47_l = a_local[..., 3, 6]
-    a48_l = a_local[..., 3, 7]
-    a55_l = a_local[..., 4, 4]
-    a56_l = a_local[..., 4, 5]
-    a57_l = a_local[..., 4, 6]
-    a58_l = a_local[..., 4, 7]
-    a66_l = a_local[..., 5, 5]
-    a67_l = a_local[..., 5, 6]
-    a68_l = a_local[..., 5, 7]
-    a77_l = a_local[..., 6, 6]
-    a78_l = a_local[..., 6, 7]
-    a88_l = a_local[..., 7, 7]
-    mass_l = inertia_local[..., 0]
-    first_x_l = inertia_local[..., 1]
-    first_y_l = inertia_local[..., 2]
-    plane_xx_l = inertia_local[..., 3]
-    plane_yy_l = inertia_local[..., 4]
-    plane_xy_l = inertia_local[..., 5]
-    rot_xx_l = inertia_local[..., 6]
-    rot_yy_l = inertia_local[..., 7]
-    rot_xy_l = inertia_local[..., 8]
-    warp_l = inertia_local[..., 9]
-    warp_x_l = inertia_local[..., 10]
-    warp_y_l = inertia_local[..., 11]
-    warp_ww_l = inertia_local[..., 12]
     shape = _shape(a_local[..., 0, 0], inertia_local[..., 0], beta)
-    a = np.zeros(shape + (8, 8))
-    inertia = np.zeros(shape + (13,))
+    n = math.prod(shape)
+    if a_local.shape[:-2] != shape:
+        a_local = np.broadcast_to(a_local, shape + (8, 8))
+    if inertia_local.shape[:-1] != shape:
+        inertia_local = np.broadcast_to(inertia_local, shape + (13,))
+    x = np.empty((143, n))
+    np.take(np.concatenate((a_local.reshape(n, 64).T, inertia_local.reshape(n, 13).T)), _ROTATION_INPUTS,
+            axis=0, out=x[:107])
+    x[:107] *= _ROTATION_SIGNS
     r0 = np.cos(beta)
     r1 = np.sin(beta)
     r2 = r0*r0
     r3 = r1*r1
     r4 = r0*r1
     r5 = 2.0*r4
-    r6 = a23_l*r5
-    r7 = a25_l*r4
-    r8 = a34_l*r4
-    r9 = a24_l*r4 - a35_l*r4
-    r10 = a45_l*r5
-    r11 = plane_xy_l*r5
     r12 = -r2 + r3
-    r13 = r5*rot_xy_l
-
-    a[..., 0, 0] = a11_l
-    a[..., 0, 1] = a12_l*r0 - a13_l*r1
-    a[..., 0, 2] = a12_l*r1 + a13_l*r0
-    a[..., 0, 3] = a14_l*r0 - a15_l*r1
-    a[..., 0, 4] = a14_l*r1 + a15_l*r0
-    a[..., 0, 5] = a16_l
-    a[..., 0, 6] = a17_l
-    a[..., 0, 7] = a18_l
-    a[..., 1, 1] = a22_l*r2 + a33_l*r3 - r6
-    a[..., 1, 2] = a22_l*r4 + a23_l*r2 - a23_l*r3 - a33_l*r4
-    a[..., 1, 3] = a24_l*r2 + a35_l*r3 - r7 - r8
-    a[..., 1, 4] = a25_l*r2 - a34_l*r3 + r9
-    a[..., 1, 5] = a26_l*r0 - a36_l*r1
-    a[..., 1, 6] = a27_l*r0 - a37_l*r1
-    a[..., 1, 7] = a28_l*r0 - a38_l*r1
-    a[..., 2, 2] = a22_l*r3 + a33_l*r2 + r6
-    a[..., 2, 3] = -a25_l*r3 + a34_l*r2 + r9
-    a[..., 2, 4] = a24_l*r3 + a35_l*r2 + r7 + r8
-    a[..., 2, 5] = a26_l*r1 + a36_l*r0
-    a[..., 2, 6] = a27_l*r1 + a37_l*r0
-    a[..., 2, 7] = a28_l*r1 + a38_l*r0
-    a[..., 3, 3] = a44_l*r2 + a55_l*r3 - r10
-    a[..., 3, 4] = a44_l*r4 + a45_l*r2 - a45_l*r3 - a55_l*r4
-    a[..., 3, 5] = a46_l*r0 - a56_l*r1
-    a[..., 3, 6] = a47_l*r0 - a57_l*r1
-    a[..., 3, 7] = a48_l*r0 - a58_l*r1
-    a[..., 4, 4] = a44_l*r3 + a55_l*r2 + r10
-    a[..., 4, 5] = a46_l*r1 + a56_l*r0
-    a[..., 4, 6] = a47_l*r1 + a57_l*r0
-    a[..., 4, 7] = a48_l*r1 + a58_l*r0
-    a[..., 5, 5] = a66_l
-    a[..., 5, 6] = a67_l
-    a[..., 5, 7] = a68_l
-    a[..., 6, 6] = a77_l
-    a[..., 6, 7] = a78_l
-    a[..., 7, 7] = a88_l
-    inertia[..., 0] = mass_l
-    inertia[..., 1] = first_x_l*r0 - first_y_l*r1
-    inertia[..., 2] = first_x_l*r1 + first_y_l*r0
-    inertia[..., 3] = plane_xx_l*r2 + plane_yy_l*r3 - r11
-    inertia[..., 4] = plane_xx_l*r3 + plane_yy_l*r2 + r11
-    inertia[..., 5] = plane_xx_l*r0*r1 - plane_xy_l*r12 - plane_yy_l*r4
-    inertia[..., 6] = -r13 + r2*rot_xx_l + r3*rot_yy_l
-    inertia[..., 7] = r13 + r2*rot_yy_l + r3*rot_xx_l
-    inertia[..., 8] = r0*r1*rot_xx_l - r12*rot_xy_l - r4*rot_yy_l
-    inertia[..., 9] = warp_l
-    inertia[..., 10] = r0*warp_x_l - r1*warp_y_l
-    inertia[..., 11] = r0*warp_y_l + r1*warp_x_l
-    inertia[..., 12] = warp_ww_l
-
-    return _symmetrize(a), inertia
+    # the trigonometric factors per point, as rows
+    if np.shape(r0) != shape:
+        r0 = np.broadcast_to(r0, shape)
+        r1 = np.broadcast_to(r1, shape)
+        r2 = np.broadcast_to(r2, shape)
+        r3 = np.broadcast_to(r3, shape)
+        r4 = np.broadcast_to(r4, shape)
+        r5 = np.broadcast_to(r5, shape)
+        r12 = np.broadcast_to(r12, shape)
+    r0 = r0.reshape(n)
+    r1 = r1.reshape(n)
+    r2 = r2.reshape(n)
+    r3 = r3.reshape(n)
+    r4 = r4.reshape(n)
+    r5 = r5.reshape(n)
+    r12 = r12.reshape(n)
+    x[107:127] = (((r0) * x[13:33]) + ((r1) * x[33:53]))
+    x[127:133] = ((((r2) * x[53:59]) + ((r3) * x[59:65])) + ((r5) * x[65:71]))
+    x[133:135] = (((((r2) * x[71:73]) + ((r4) * x[73:75])) + ((r3) * x[75:77])) + ((r4) * x[77:79]))
+    x[135:137] = (((((r2) * x[79:81]) + ((r3) * x[81:83])) + ((r4) * x[83:85])) + ((r4) * x[85:87]))
+    x[137:139] = ((((r2) * x[87:89]) + ((r3) * x[89:91])) + (((r4) * x[91:93]) + ((r4) * x[93:95])))
+    x[139:140] = (((((r0) * x[95:96]) * (r1)) + ((r12) * x[96:97])) + ((r4) * x[97:98]))
+    x[140:142] = ((((r2) * x[98:100]) + ((r5) * x[100:102])) + ((r3) * x[102:104]))
+    x[142:143] = ((((r0 * r1) * x[104:105]) + ((r12) * x[105:106])) + ((r4) * x[106:107]))
+    a = np.ascontiguousarray(x[_ROTATION_A].T).reshape(shape + (8, 8))
+    inertia = np.ascontiguousarray(x[_ROTATION_INERTIA].T).reshape(shape + (13,))
+    return a, inertia
