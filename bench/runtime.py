@@ -103,12 +103,7 @@ def _modal_matrices(fl, case, vary, rng, points):
         return None
     values = np.linspace(*rng, points)
     model.state_matrices(values)                    # sets up the standard form
-    _, C0, D, _, _, blocks = model._standard
-    om2 = np.array([model.point(v)["omega"] for v in values]) ** 2
-    if blocks is None:
-        return [C0 + om2[:, None, None] * D]
-    # the uncoupled field groups' blocks, as the model solves them
-    return [C0b + om2[:, None, None, None] * Db for _, _, C0b, Db in blocks.batches]
+    return model._standard.matrices([model.point(v)["omega"] for v in values])
 
 
 def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):

@@ -280,14 +280,16 @@ def test_block_solve_of_a_synthetic_blade_equals_the_full_solve():
     groups = _field_groups(C0, D, 3, N)
     assert [g.tolist() for g in groups] == [outer.tolist(), inner.tolist()]
     omegas = np.linspace(0.0, 3.0, 7)
-    w2, Y = _FieldBlocks(groups, C0, D, m).eigh(omegas)
+    blocks = _FieldBlocks(groups, C0, D, m)
+    w2, Y = blocks.eigh(blocks.matrices(omegas ** 2))
     v, Z = _full_lowest(C0, D, omegas, m)
     _same_values(w2, v, C0, D, omegas)
     _same_modes(Y, Z)
     # ties: two identical uncoupled fields
     block = _spd(rng, N)
     C0, D = np.kron(np.eye(2), block), np.kron(np.eye(2), 0.1 * block)
-    w2, Y = _FieldBlocks(_field_groups(C0, D, 2, N), C0, D, 2 * N).eigh([1.0])
+    blocks = _FieldBlocks(_field_groups(C0, D, 2, N), C0, D, 2 * N)
+    w2, Y = blocks.eigh(blocks.matrices(np.ones(1)))
     assert np.array_equal(w2[0, 0::2], w2[0, 1::2])
     assert np.all(Y[0, N:, 0::2] == 0.0) and np.all(Y[0, :N, 1::2] == 0.0)
 
@@ -481,7 +483,7 @@ def test_bench_counts_the_modal_solves_the_model_makes():
     stacks = runtime._modal_matrices(fl, case, "omega", (1.5, 3.5), 7)
     model = AeroelasticModel(case, "omega", "modal", None)
     w2, _ = model._rotating_modes(values, with_values=True)
-    blocks = model._standard[5]
+    blocks = model._standard.blocks
     assert (blocks is None) == (len(stacks) == 1 and stacks[0].ndim == 3)
     solved = np.concatenate([np.linalg.eigh(C)[0].reshape(len(values), -1) for C in stacks], axis=1)
     merged = np.sort(solved, axis=1)[:, :w2.shape[1]]

@@ -36,6 +36,7 @@ import bisect
 import itertools
 import math
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -174,18 +175,21 @@ class _FieldBlocks:
         self.rows = [slice(g[0], g[-1] + 1) if np.array_equal(g, np.arange(g[0], g[-1] + 1)) else g
                      for g in groups]
 
-    def eigh(self, omegas):
+    def matrices(self, om2):
+        """The groups' blocks of ``C0 + Omega^2 D`` at ``Omega^2 = om2``, one
+        stack ``[point, group, row, row]`` per batch (what :meth:`eigh`
+        solves)."""
+        return [C0 + om2[:, None, None, None] * D for _, _, C0, D in self.batches]
+
+    def eigh(self, stacks):
         """``(omega^2[point, mode], Y[point, row, mode])``: the lowest ``m``
-        eigenpairs of ``C0 + Omega^2 D`` at each rotor speed, ascending
-        (``Y`` a transposed view of the merged ``[point, mode, row]``)."""
-        om2 = np.asarray(omegas, dtype=float) ** 2
-        k, cols = len(om2), self.columns
+        eigenpairs of ``C0 + Omega^2 D`` from its blocks ``stacks``
+        (:meth:`matrices`) at each rotor speed, ascending (``Y`` a
+        transposed view of the merged ``[point, mode, row]``)."""
+        k, cols = stacks[0].shape[0], self.columns
         W = np.empty((k, cols[-1]))
         V = np.zeros((k, cols[-1], self.n))                  # the candidates' vectors as rows
-        for ids, _, C0, D in self.batches:
-            C = C0 + om2[:, None, None, None] * D            # [point, group, row, row]
-            if not np.all(np.isfinite(C)):
-                raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
+        for (ids, _, _, _), C in zip(self.batches, stacks):
             w2, Y = np.linalg.eigh(C)
             for j, i in enumerate(ids):
                 a, b = cols[i], cols[i + 1]
@@ -194,6 +198,28 @@ class _FieldBlocks:
         order = np.argsort(W, axis=1, kind="stable")[:, :self.m]
         point = np.arange(k)[:, None]
         return W[point, order], V[point, order].transpose(0, 2, 1)
+
+
+class _StandardForm(NamedTuple):
+    """A rotating blade's modal problem in standard form
+    (:meth:`AeroelasticModel._standard_form`): ``C(Omega) = C0 + Omega^2 D``
+    with ``Phi = L^-T Y``, the ``m`` reference modes at rest, and the
+    uncoupled field groups' :class:`_FieldBlocks` (``None``: one group)."""
+    LinvT: np.ndarray
+    C0: np.ndarray
+    D: np.ndarray
+    reference: np.ndarray
+    m: int
+    blocks: object
+
+    def matrices(self, omegas):
+        """The stacked symmetric matrices the modal solve takes at rotor
+        speeds ``omegas``: ``[C(Omega)[point]]``, or the groups' blocks
+        (:meth:`_FieldBlocks.matrices`)."""
+        om2 = np.asarray(omegas, dtype=float) ** 2
+        if self.blocks is not None:
+            return self.blocks.matrices(om2)
+        return [self.C0 + om2[:, None, None] * self.D]
 
 
 def _leading_points(space, k):
@@ -538,28 +564,27 @@ class AeroelasticModel:
         ``(omega^2[point, mode], shapes)``."""
         if self._standard is None:
             self._standard = self._standard_form()
-        LinvT, C0, D, reference, m, blocks = self._standard
-        om2 = np.asarray(omegas, dtype=float) ** 2
+        LinvT, _, _, reference, m, blocks = self._standard
+        stacks = self._standard.matrices(omegas)
+        if not all(np.isfinite(C).all() for C in stacks):
+            raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
         try:
             if blocks is not None:
-                w2, Y = blocks.eigh(omegas)
+                w2, Y = blocks.eigh(stacks)
             else:
-                C = C0 + om2[:, None, None] * D
-                if not np.all(np.isfinite(C)):
-                    raise NumericalError(f"structural stiffness contains NaN or inf at omega = {omegas}")
-                w2, Y = np.linalg.eigh(C)
+                w2, Y = np.linalg.eigh(stacks[0])
                 w2, Y = w2[:, :m], Y[:, :, :m]
         except np.linalg.LinAlgError as exc:
             raise NumericalError(f"structural eigen-solver failed: {exc}") from exc
         overlap = np.matmul(reference.T, Y)                  # [point, reference mode, mode]
-        pick = overlap[np.arange(len(om2))[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
+        pick = overlap[np.arange(Y.shape[0])[:, None], np.abs(overlap).argmax(axis=1), np.arange(m)]
         Y = Y * np.where(pick < 0.0, -1.0, 1.0)[:, None, :]
         if with_values:
             return w2, np.matmul(LinvT, Y)
         return np.matmul(LinvT, Y)
 
     def _standard_form(self):
-        """``(L^-T, C0, D, reference, m, blocks)`` of :meth:`_rotating_modes`:
+        """The :class:`_StandardForm` ``(L^-T, C0, D, reference, m, blocks)`` of :meth:`_rotating_modes`:
         ``C0 = L^-1 K0 L^-T`` and ``D = L^-1 dK L^-T`` (symmetrized), the
         first ``m`` modes at rest in standard form (``reference``, each with
         its largest component positive) and the :class:`_FieldBlocks` of the
@@ -579,9 +604,9 @@ class AeroelasticModel:
         if blocks is None:
             reference = np.linalg.eigh(C0)[1][:, :m]
         else:
-            reference = blocks.eigh(np.zeros(1))[1][0]
+            reference = blocks.eigh(blocks.matrices(np.zeros(1)))[1][0]
         reference *= np.where(reference[np.abs(reference).argmax(axis=0), np.arange(m)] < 0.0, -1.0, 1.0)
-        return Linv.T, C0s, Ds, reference, m, blocks
+        return _StandardForm(Linv.T, C0s, Ds, reference, m, blocks)
 
     def _rotating_states(self, points):
         """``(A[point], shapes[point])``: state matrices and modal bases along
