@@ -8,8 +8,10 @@ interleaved), 3 elsewhere; never asserted wall-clock times.
   the grid's (``grid``, the issue's definition) and every matrix the sweep
   solves, refinement steps included (``all``); every solve of the sweep goes
   through ``_Sweep.solve`` (stacked), where they are recorded; for a
-  rotating blade also with its modal basis's eigen-solves (the stacked
-  ``eigh`` of the structure at every point) counted as bare solves.  Where the
+  rotating blade also with its modal basis's eigen-solves (the structure's
+  symmetric eigen-solve at every point, timed as ``numpy.linalg.eigh``,
+  LAPACK's; the model itself solves small blocks with the faster compiled
+  ``twbgen.small_eigh``) counted as bare solves.  Where the
   grid is small, also at 4x the points: the sweep's fixed cost and its cost
   per point against the eigen-solve's.  Cases: Table 4-3 wing speed sweep (Wagner, 53 points),
   Table 4-12 wing Mach sweep (indicial, 200 points), NREL 5-MW rotor-speed

@@ -468,7 +468,8 @@ def test_bench_counts_the_modal_solves_the_model_makes():
     bare eigen-solves: its matrices (``_modal_matrices``) must be the ones
     the model solves, the whole ``C(Omega)`` or its uncoupled groups'
     blocks; their eigenvalues, merged, are the model's ``omega^2`` at every
-    grid point."""
+    grid point: bit for bit by the model's solver (:mod:`twbgen.small_eigh`),
+    to round-off by LAPACK's ``eigh``, which the bench times."""
     import importlib
     import pathlib
     import sys
@@ -485,8 +486,14 @@ def test_bench_counts_the_modal_solves_the_model_makes():
     w2, _ = model._rotating_modes(values, with_values=True)
     blocks = model._standard.blocks
     assert (blocks is None) == (len(stacks) == 1 and stacks[0].ndim == 3)
-    solved = np.concatenate([np.linalg.eigh(C)[0].reshape(len(values), -1) for C in stacks], axis=1)
-    merged = np.sort(solved, axis=1)[:, :w2.shape[1]]
-    np.testing.assert_array_equal(merged, w2)       # the same LAPACK calls
+    from twbgen import small_eigh
+    for solver in (small_eigh.eigh, np.linalg.eigh):
+        solved = np.concatenate([solver(C)[0].reshape(len(values), -1) for C in stacks], axis=1)
+        merged = np.sort(solved, axis=1)[:, :w2.shape[1]]
+        if solver is small_eigh.eigh:
+            np.testing.assert_array_equal(merged, w2)       # the same calls
+        else:
+            norm = np.abs(solved).max(axis=1, keepdims=True)
+            assert np.all(np.abs(merged - w2) <= 64 * np.finfo(float).eps * norm)
     assert runtime._modal_matrices(fl, twbgen.load_case(example_path("table_4_3_cas_m75")),
                                    "speed", (20.0, 150.0), 5) is None
