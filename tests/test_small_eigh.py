@@ -64,8 +64,8 @@ def test_reads_the_lower_triangle():
 
 
 def test_bad_input_and_large_orders():
-    """NaN or inf entries raise LAPACK's error type; above ``MAX_ORDER`` the
-    solve is numpy's."""
+    """NaN or inf entries raise LAPACK's error type; above ``MAX_ORDER``, or
+    with entries beyond 1e100 or below 1e-100, the solve is numpy's."""
     C = np.eye(6)[None].repeat(3, axis=0)
     C[1, 2, 1] = np.nan
     with pytest.raises(np.linalg.LinAlgError, match="NaN or inf"):
@@ -73,10 +73,21 @@ def test_bad_input_and_large_orders():
     C[1, 2, 1] = np.inf
     with pytest.raises(np.linalg.LinAlgError):
         small_eigh.eigh(C)
-    n = small_eigh.MAX_ORDER + 1
     rng = np.random.default_rng(11)
-    X = rng.standard_normal((2, n, n))
-    C = X + np.swapaxes(X, -1, -2)
-    w, V = small_eigh.eigh(C)
-    w0, V0 = np.linalg.eigh(C)
-    assert np.array_equal(w, w0) and np.array_equal(V, V0)
+    for n, scale in ((small_eigh.MAX_ORDER + 1, 1.0), (6, 1e120), (6, 1e-120)):
+        X = rng.standard_normal((2, n, n))
+        C = scale * (X + np.swapaxes(X, -1, -2))
+        w, V = small_eigh.eigh(C)
+        w0, V0 = np.linalg.eigh(C)
+        assert np.array_equal(w, w0) and np.array_equal(V, V0)
+
+
+def test_wide_but_safe_scales():
+    """Entries up to 1e100 and down to 1e-100 stay in the compiled QL (its
+    squares do not overflow or underflow there)."""
+    rng = np.random.default_rng(13)
+    for scale in (1e95, 1e-95):
+        X = rng.standard_normal((3, 8, 8))
+        C = scale * (X + np.swapaxes(X, -1, -2))
+        w, V = small_eigh.eigh(C)
+        _check(C, w, V)

@@ -23,7 +23,9 @@ with ``eigh``'s to a few ulp of the matrix norm (on the NREL blade, 18 to
 eigenvalues to round-off up to sign; within a repeated eigenvalue either
 returns some orthonormal basis of its eigenspace.  Only the lower triangle
 is read (as ``eigh`` reads it).  For matrices larger than ``MAX_ORDER`` the
-unblocked loops lose to LAPACK; :func:`eigh` passes those to ``numpy``.
+unblocked loops lose to LAPACK, and the QL's plane rotations take
+``sqrt(a^2 + b^2)`` (not ``hypot``, a quarter of the time), safe for entries
+between 1e-100 and 1e100; :func:`eigh` passes other stacks to ``numpy``.
 """
 from __future__ import annotations
 
@@ -147,7 +149,9 @@ def _householder_ql(stack, values, vectors):
                     return p
                 g = d[l]
                 q = (d[l + 1] - g) / (2.0 * e[l])
-                r = math.hypot(q, 1.0)
+                # sqrt(q^2 + 1), not hypot (a library call, a quarter of the
+                # time); |q| >= 1e150 would overflow q^2, and sqrt(q^2 + 1) = |q| there
+                r = math.sqrt(q * q + 1.0) if abs(q) < 1e150 else abs(q)
                 if q < 0.0:
                     r = -r
                 d[l] = e[l] / (q + r)
@@ -170,10 +174,14 @@ def _householder_ql(stack, values, vectors):
                     s2 = s
                     g = c * e[i]
                     h = c * q
-                    r = math.hypot(q, e[i])
+                    # the entries are below 1e100 (eigh's check), so q^2 + e^2
+                    # cannot overflow; where it underflows, hypot
+                    r2 = q * q + e[i] * e[i]
+                    r = math.sqrt(r2) if r2 > 1e-290 else math.hypot(q, e[i])
                     e[i + 1] = s * r
-                    s = e[i] / r
-                    c = q / r
+                    inverse = 1.0 / r
+                    s = e[i] * inverse
+                    c = q * inverse
                     q = c * d[i] - s * g
                     d[i + 1] = h + s * (c * g + s * d[i])
                     for k in range(n):
@@ -213,7 +221,8 @@ def eigh(stack):
     """``(w[..., n], V[..., n, n])`` of the symmetric matrices ``stack[..., n, n]``,
     as ``numpy.linalg.eigh`` returns them (ascending; ``V[..., :, k]`` the unit
     eigenvector of ``w[..., k]``; the lower triangle read): compiled QL for
-    ``n <= MAX_ORDER``, ``numpy.linalg.eigh`` above.  Raises
+    ``n <= MAX_ORDER`` and entries of magnitude 1e-100 to 1e100 (or zero),
+    ``numpy.linalg.eigh`` otherwise.  Raises
     ``numpy.linalg.LinAlgError`` for a matrix with NaN or inf entries, or where
     the iteration does not converge."""
     stack = np.asarray(stack, dtype=float)
@@ -221,8 +230,11 @@ def eigh(stack):
     if n > MAX_ORDER or n == 0 or stack.size == 0:
         return np.linalg.eigh(stack)
     flat = np.ascontiguousarray(stack.reshape(-1, n, n))
-    if not np.isfinite(flat).all():
+    largest = np.abs(flat).max()
+    if not np.isfinite(largest):
         raise np.linalg.LinAlgError("Eigenvalues did not converge (the matrix has NaN or inf entries)")
+    if largest > 1e100 or 0.0 < largest < 1e-100:
+        return np.linalg.eigh(stack)          # the QL's squares could overflow or underflow
     values, vectors = np.empty(flat.shape[:2]), np.empty(flat.shape)
     failed = _householder_ql(flat, values, vectors)
     if failed >= 0:
