@@ -7,7 +7,9 @@ interleaved), 3 elsewhere; never asserted wall-clock times.
   (``numpy.linalg.eig``, one call per matrix) of the same state matrices:
   the grid's (``grid``, the issue's definition) and every matrix the sweep
   solves, refinement steps included (``all``); every solve of the sweep goes
-  through ``_Sweep.solve`` (stacked), where they are recorded; for a
+  through ``_Sweep.solve`` (stacked) or, eigenvalues only (the refinement's
+  accepted point), ``_Sweep.spectrum``, where they are recorded (and timed
+  as ``eig`` and ``eigvals``); for a
   rotating blade also with its modal basis's eigen-solves (the structure's
   symmetric eigen-solve at every point, timed as ``numpy.linalg.eigh``,
   LAPACK's; the model itself solves small blocks with the faster compiled
@@ -76,20 +78,27 @@ def sweeps():
     ], fl
 
 
-def _grid_matrices(fl, case, vary, rng, points):
+def _grid_matrices(fl, case, vary, rng, points, spectra=None):
     """The state matrices the sweep solves (recorded at ``_Sweep.solve``):
-    ``(all of them, the grid's)``, and the sweep's result."""
+    ``(all of them, the grid's)``, and the sweep's result; ``spectra``, a
+    list, receives those whose eigenvalues alone it solves
+    (``_Sweep.spectrum``: the refinement's accepted point)."""
     solved = []
-    original = fl._Sweep.solve
+    original, spectrum = fl._Sweep.solve, fl._Sweep.spectrum
 
     def recording(self, A, values):       # every eigen-solve of the sweep goes through _Sweep.solve
         solved.extend(np.array(a) for a in A)
         return original(self, A, values)
-    fl._Sweep.solve = recording
+
+    def recording_spectrum(self, A, value):
+        if spectra is not None:
+            spectra.append(np.array(A))
+        return spectrum(self, A, value)
+    fl._Sweep.solve, fl._Sweep.spectrum = recording, recording_spectrum
     try:
         result = fl.flutter(case, vary, rng, points)
     finally:
-        fl._Sweep.solve = original
+        fl._Sweep.solve, fl._Sweep.spectrum = original, spectrum
     return solved, solved[:points], result
 
 
@@ -117,19 +126,20 @@ def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
     ``scale`` times the points, which splits the sweep's cost into a fixed
     part and a part per point (to compare with the eigen-solve's)."""
     fl.flutter(case, vary, rng, points)                  # compile / warm up
-    solved, grid, result = _grid_matrices(fl, case, vary, rng, points)
+    spectra = []
+    solved, grid, result = _grid_matrices(fl, case, vary, rng, points, spectra)
     # interleaved, so that the sweep and its bare solves see the same load
     # of a shared machine
     rounds = []
     modal = _modal_matrices(fl, case, vary, rng, points)
     bare = [lambda: fl.flutter(case, vary, rng, points),
             lambda: [np.linalg.eig(A) for A in grid],
-            lambda: [np.linalg.eig(A) for A in solved]]
+            lambda: ([np.linalg.eig(A) for A in solved], [np.linalg.eigvals(A) for A in spectra])]
     if modal is not None:
         bare.append(lambda: [np.linalg.eigh(C) for C in modal])
     sweep, bare_grid, bare_all, *bare_modal = interleaved_best_of(bare, repeat, rounds=rounds)
     paired = sorted(r[0] / r[1] for r in rounds)
-    out = {"case": name, "points": points, "solves": len(solved), "states": grid[0].shape[0],
+    out = {"case": name, "points": points, "solves": len(solved), "spectra": len(spectra), "states": grid[0].shape[0],
            "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
            "ratio_grid": sweep / bare_grid, "ratio_all": sweep / bare_all,
            "ratio_grid_paired_median": paired[len(paired) // 2] if len(paired) % 2
@@ -258,13 +268,13 @@ def main(argv=None):
         print(json.dumps(results))
         return 0
     for r in results["sweeps"]:
-        print(f"{r['case']} ({r['points']} points, {r['solves']} solves, {r['states']} states): sweep "
+        print(f"{r['case']} ({r['points']} points, {r['solves']} solves + {r['spectra']} spectra, {r['states']} states): sweep "
               f"{r['sweep_s'] * 1e3:.1f} ms; bare eigen-solves {r['bare_grid_s'] * 1e3:.1f} ms (grid), "
               f"{r['bare_all_s'] * 1e3:.1f} ms (all); ratio {r['ratio_grid']:.2f} (grid), "
               f"{r['ratio_all']:.2f} (all) (target <= 1.5); median of the rounds' ratios "
               f"{r['ratio_grid_paired_median']:.2f} (grid); {r['instability']} at {r['critical']:.6g}")
         if "bare_modal_s" in r:
-            print(f"    with the modal basis's eigen-solves ({r['bare_modal_s'] * 1e3:.1f} ms, a stacked eigh of the "
+            print(f"    with the modal basis's eigen-solves ({r['bare_modal_s'] * 1e3:.1f} ms, LAPACK's eigh of the "
                   f"structure at every point) counted as bare solves too: ratio {r['ratio_grid_with_modal']:.2f}")
         if "ratio_big" in r:
             print(f"    at {r['points_big']} points: ratio {r['ratio_big']:.2f} (grid); the sweep = "

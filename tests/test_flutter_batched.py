@@ -78,24 +78,35 @@ def test_batched_tracking_equals_point_by_point(name, vary, rng, points):
                                    rtol=0, atol=1e-11 * scale)
 
 
-def test_refinement_reuses_grid_and_brent_solves():
-    """The bracket's ends are grid solves and Brent's method returns a point
-    it evaluated: a crossing adds only Brent's interior evaluations."""
+@pytest.mark.parametrize("brent", [False, True])
+def test_refinement_reuses_grid_and_brent_solves(brent, monkeypatch):
+    """The bracket's ends are grid solves, and the critical point is the last
+    point evaluated, not solved again: a crossing adds only the
+    refinement's interior evaluations -- Newton's steps and the spectrum
+    (eigenvalues only) at the point accepted, or Brent's full solves."""
     case = twbgen.load_case(example_path("table_4_3_cas_m75"))
-    solved = []
-    original = fl._Sweep.solve
+    solved, spectra = [], []
+    original, spectrum = fl._Sweep.solve, fl._Sweep.spectrum
 
     def recording(self, A, values):
         solved.extend(float(v) for v in values)
         return original(self, A, values)
-    fl._Sweep.solve = recording
-    try:
-        result = fl.flutter(case, "speed", (20.0, 150.0), 53)
-    finally:
-        fl._Sweep.solve = original
+
+    def recording_spectrum(self, A, value):
+        spectra.append(float(value))
+        return spectrum(self, A, value)
+    monkeypatch.setattr(fl._Sweep, "solve", recording)
+    monkeypatch.setattr(fl._Sweep, "spectrum", recording_spectrum)
+    if brent:
+        monkeypatch.setattr(fl, "CRITICAL_STEPS", 0)
+    result = fl.flutter(case, "speed", (20.0, 150.0), 53)
+    monkeypatch.undo()
     grid, extra = solved[:53], solved[53:]
     assert grid == list(np.linspace(20.0, 150.0, 53))
-    assert result.critical in extra                    # no separate solve at the critical point
+    if brent:
+        assert result.critical in extra and not spectra      # no separate solve at the critical point
+    else:
+        assert extra == [] and spectra == [result.critical]
     assert len(set(extra)) == len(extra) and not set(extra) & set(grid)
     assert len(extra) <= 5
 

@@ -1,8 +1,9 @@
 """Refinement of the critical point (:func:`twbgen.flutter._refine`): inverse
 quadratic interpolation of the branch's growth rate, its eigenvalue at each
 point from inverse iteration and Newton's method on the bordered
-eigen-system (no full eigen-decomposition), one full eigen-decomposition at
-the point accepted, and Brent's method (the former refinement, to 1e-6
+eigen-system (no full eigen-decomposition), the spectrum (eigenvalues only,
+or one full eigen-decomposition where they do not decide the branch) at the
+point accepted, and Brent's method (the former refinement, to 1e-6
 relative) wherever that fails."""
 import importlib
 
@@ -27,12 +28,13 @@ SWEEPS = [
 ]
 
 
-def _run(name, vary, rng, points, overrides, monkeypatch, brent=False):
+def _run(name, vary, rng, points, overrides, monkeypatch, brent=False, spectra=None):
     """The sweep's result, its bracket, and the parameter values of the
-    eigen-solves after the grid's (the refinement's)."""
+    eigen-solves after the grid's (the refinement's); ``spectra``, a list,
+    receives those of the eigenvalue-only solves (:meth:`_Sweep.spectrum`)."""
     case = twbgen.load_case(example_path(name), overrides)
     brackets, solved = [], []
-    refine, solve = fl._refine, fl._Sweep.solve
+    refine, solve, spectrum = fl._refine, fl._Sweep.solve, fl._Sweep.spectrum
 
     def recording_refine(bracket, *args, **kwargs):
         brackets.append(bracket)
@@ -41,8 +43,14 @@ def _run(name, vary, rng, points, overrides, monkeypatch, brent=False):
     def recording_solve(self, A, values):
         solved.extend(float(v) for v in values)
         return solve(self, A, values)
+
+    def recording_spectrum(self, A, value):
+        if spectra is not None:
+            spectra.append(float(value))
+        return spectrum(self, A, value)
     monkeypatch.setattr(fl, "_refine", recording_refine)
     monkeypatch.setattr(fl._Sweep, "solve", recording_solve)
+    monkeypatch.setattr(fl._Sweep, "spectrum", recording_spectrum)
     if brent:
         monkeypatch.setattr(fl, "CRITICAL_STEPS", 0)    # _secant_critical gives up: Brent's method
     result = fl.flutter(case, vary, rng, points)
@@ -58,13 +66,34 @@ def _root(bracket):
 
 
 @pytest.mark.parametrize("name, vary, rng, points, overrides", SWEEPS)
-def test_refinement_is_accurate_with_one_full_solve(name, vary, rng, points, overrides, monkeypatch):
-    result, bracket, extra = _run(name, vary, rng, points, overrides, monkeypatch)
-    assert extra == [result.critical]                       # one full eigen-decomposition
+def test_refinement_is_accurate_with_one_spectrum(name, vary, rng, points, overrides, monkeypatch):
+    """No full eigen-decomposition: the eigenvalues alone at the point
+    accepted decide the branch's choice there; it is the one the full
+    decomposition makes (:meth:`_Bracket.growth_at` on a fresh solve)."""
+    spectra = []
+    result, bracket, extra = _run(name, vary, rng, points, overrides, monkeypatch, spectra=spectra)
+    assert extra == [] and spectra == [result.critical]
     scale = max(abs(bracket.lo), abs(bracket.hi))
     assert abs(result.critical - _root(bracket)) <= 2 * fl.CRITICAL_VTOL * scale
     lam = bracket.growth_at(result.critical)[1]
     assert result.frequency_rad_s == abs(lam.imag)
+    del bracket.chosen[result.critical]                     # the full decomposition's choice
+    bracket.solved.pop(result.critical, None)
+    assert bracket.growth_at(result.critical)[1] == pytest.approx(lam, rel=1e-13, abs=0)
+
+
+@pytest.mark.parametrize("name, vary, rng, points, overrides", SWEEPS[::2])
+def test_full_solve_where_the_spectrum_does_not_decide(name, vary, rng, points, overrides, monkeypatch):
+    """Where the eigenvalues alone do not decide the choice (here made so: any
+    other eigenvalue counts as too near), one full eigen-decomposition at
+    the point accepted decides it, as before: the same result."""
+    spectra = []
+    result, _, _ = _run(name, vary, rng, points, overrides, monkeypatch, spectra=spectra)
+    monkeypatch.setattr(fl, "PAIR_SEPARATION", np.inf)
+    full, _, extra = _run(name, vary, rng, points, overrides, monkeypatch)
+    assert extra == [full.critical] == [result.critical]
+    assert full.frequency_rad_s == pytest.approx(result.frequency_rad_s, rel=1e-13)
+    assert full.mode == result.mode
 
 
 @pytest.mark.parametrize("name, vary, rng, points, overrides", SWEEPS)

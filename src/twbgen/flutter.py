@@ -189,6 +189,17 @@ class _Sweep:
         # each; numpy's complex pairs are its columns): not normalised again
         return lam, vec
 
+    def spectrum(self, A, value):
+        """The eigenvalues of one state matrix ``A`` (at ``vary = value``)
+        without its eigenvectors (LAPACK's ``geev`` without vectors: about
+        two thirds of the time); ``None`` where the solver fails or they are
+        not finite (the caller then takes :meth:`solve`, which says so)."""
+        try:
+            lam = np.linalg.eigvals(A)
+        except np.linalg.LinAlgError:
+            return None
+        return lam if np.isfinite(lam).all() else None
+
     def matrices(self, values):
         """State matrices ``[point, :, :]`` at ``vary = values``."""
         return self.model.state_matrices(values)
@@ -613,8 +624,14 @@ PAIR_STEPS = 6
 PAIR_TOL = 1e-6
 # Checks at the accepted point: distance of the eigenvalue that the full
 # decomposition assigns to the branch from the iterated one (fraction of
-# max(|lambda|, omega_ref)), and 1 - MAC of their eigenvectors.
+# max(|lambda|, omega_ref)), and 1 - MAC of their eigenvectors.  Where the
+# eigenvalues alone decide (:func:`_choice_from_spectrum`): the other
+# eigenvalues farther than PAIR_SEPARATION from the iterated one (same
+# scale), and their distance terms of the choice's cost beyond its cost by
+# CHOICE_MARGIN.
 PAIR_MATCH = 1e-8
+PAIR_SEPARATION = 1e-6
+CHOICE_MARGIN = 1e-9
 
 
 class _Bracket:
@@ -784,12 +801,15 @@ def _secant_critical(bracket, g_lo, g_hi):
 
     Accepted, at the last P solved, when the next step is below
     ``CRITICAL_VTOL`` and the point is the tracked branch's: every P inside
-    the sign change found so far; one full eigen-decomposition there, whose
+    the sign change found so far; the full spectrum there, whose
     eigenvalue for the branch (the choice of :meth:`_Bracket.growth_at`,
     MAC with the branch's vector and distance to the interpolated
     eigenvalue, as for Brent's method) is the iterated one, its eigenvector
     too, and whose growth rate over the last secant slope is below
-    ``CRITICAL_VTOL`` too.  Tried only where that choice at both ends is
+    ``CRITICAL_VTOL`` too: the eigenvalues alone where they decide that
+    choice (:func:`_choice_from_spectrum`: a simple eigenvalue, no other
+    near enough to be chosen), else one full eigen-decomposition.  Tried
+    only where that choice at both ends is
     the tracked eigenvalue.  ``None`` otherwise (Brent's method decides)."""
     lo, hi = bracket.lo, bracket.hi
     if bracket.growth_at(lo)[1] != bracket.lam_lo or bracket.growth_at(hi)[1] != bracket.lam_hi:
@@ -824,13 +844,53 @@ def _secant_critical(bracket, g_lo, g_hi):
         return None
     (p1, l1), (p2, l2) = sorted(known[:-1], key=lambda pl: abs(pl[0] - value))[0], known[-1]
     slope = (l2.real - l1.real) / (p2 - p1)
-    bracket.solved[value] = tuple(a[0] for a in bracket.sweep.solve(A[None], [value]))
-    _, lam_full, vec_full = bracket.growth_at(value)
-    if abs(lam_full - lam) > PAIR_MATCH * max(abs(lam), bracket.omega_ref) \
-            or _mac(x[:, None], vec_full[:, None])[0, 0] < 1.0 - PAIR_MATCH \
-            or not abs(lam_full.real) <= 2.0 * CRITICAL_VTOL * scale * abs(slope):
+    lam_full = _choice_from_spectrum(bracket, A, value, lam, x)
+    if lam_full is None:        # the eigenvalues alone do not decide: the full decomposition
+        bracket.solved[value] = tuple(a[0] for a in bracket.sweep.solve(A[None], [value]))
+        _, lam_full, vec_full = bracket.growth_at(value)
+        if abs(lam_full - lam) > PAIR_MATCH * max(abs(lam), bracket.omega_ref) \
+                or _mac(x[:, None], vec_full[:, None])[0, 0] < 1.0 - PAIR_MATCH:
+            return None
+    if not abs(lam_full.real) <= 2.0 * CRITICAL_VTOL * scale * abs(slope):
         return None
     return value
+
+
+def _choice_from_spectrum(bracket, A, value, lam, x):
+    """The eigenvalue that :meth:`_Bracket.growth_at` would choose at the
+    accepted ``value`` for the iterated eigenpair ``(x, lam)``, from the
+    eigenvalues of ``A`` alone (:meth:`_Sweep.spectrum`), where they decide
+    it; else ``None`` (the full decomposition decides).  They decide where
+
+    * one eigenvalue matches ``lam`` within ``PAIR_MATCH`` and every other
+      is farther than ``PAIR_SEPARATION`` from it (a simple eigenvalue: its
+      eigenvector is ``x``, which the full decomposition's matches to
+      round-off, well within ``1 - MAC <= PAIR_MATCH``), and
+    * every other eigenvalue's distance term of the choice's cost alone
+      exceeds the matched one's whole cost (``1 - MAC`` with the branch's
+      vector, ``x`` standing for its eigenvector, plus its distance term)
+      by ``CHOICE_MARGIN``: the ``1 - MAC`` term is not negative, so none of
+      them can be chosen.
+
+    The choice is then recorded as :meth:`_Bracket.growth_at`'s at ``value``
+    (the matched eigenvalue, ``x`` normalised)."""
+    spectrum = bracket.sweep.spectrum(A, value)
+    if spectrum is None:
+        return None
+    scale = max(abs(lam), bracket.omega_ref)
+    gap = np.abs(spectrum - lam)
+    j = int(np.argmin(gap))
+    gap[j] = np.inf
+    if abs(spectrum[j] - lam) > PAIR_MATCH * scale or gap.min() <= PAIR_SEPARATION * scale:
+        return None
+    guess = bracket.guess(value)
+    distance = np.abs(spectrum - guess) / max(abs(guess), bracket.omega_ref)
+    own = (1.0 - _mac(bracket.ref_vec[:, None], x[:, None])[0, 0]) + distance[j]
+    distance[j] = np.inf
+    if not distance.min() > own + CHOICE_MARGIN:
+        return None
+    bracket.chosen[value] = spectrum[j].real, spectrum[j], x / _norm(x)
+    return spectrum[j]
 
 
 def _refine(bracket, grid_lo, grid_hi, smooth=True):
