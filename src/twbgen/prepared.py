@@ -226,6 +226,10 @@ class _StandardForm(NamedTuple):
         return [self.C0 + om2[:, None, None] * self.D]
 
 
+#: :meth:`AeroelasticModel._linear_adds` by strip layout (index plans, read only).
+_ADDS_PLANS = {}
+
+
 def _leading_points(space, k):
     """The workspace (:meth:`AeroelasticModel._new_workspace`) of the
     first ``k`` points of a larger one: every buffer and view cut to its
@@ -790,26 +794,37 @@ class AeroelasticModel:
         one add (``(start, stop)`` of the operator in the flat pieces, its
         shape as ``(block rows, N, block columns, N)``, the grid's row and
         column slices, ``T1``'s columns, the factor), other blocks one add
-        each.  The same element-wise additions as one add per block; built
-        at first use."""
+        each.  The same element-wise additions as one add per block.  Index
+        bookkeeping of the strip layout only (blocks, sources, shapes, N):
+        kept per layout (:data:`_ADDS_PLANS`), so that another model of the
+        same layout (the next sweep of a blade) does not plan them again."""
         if self._adds is None:
-            N, adds, i = self.N, [], 0
-            spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
-            blocks, sources = pieces["blocks"], pieces["sources"]
-            while i < len(blocks):
-                name = blocks[i][0]
-                j = i
-                while j < len(blocks) and blocks[j][0] == name:
-                    j += 1
-                a, b, shape = spans[name]
-                grid = (shape[0] // N, N, shape[1] // N, N)
-                for factor in dict.fromkeys(f for _, f in sources[i:j]):
-                    run = [n for n in range(i, j) if sources[n][1] == factor]
-                    adds.extend(self._block_grid_adds((a, b), grid, [blocks[n] for n in run],
-                                                      [sources[n][0] for n in run], factor))
-                i = j
+            key = (tuple(pieces["blocks"]), tuple(tuple(source) for source in pieces["sources"]),
+                   tuple(tuple(int(x) for x in shape) for shape in pieces["shapes"]), self.N)
+            adds = _ADDS_PLANS.get(key)
+            if adds is None:
+                adds = _ADDS_PLANS[key] = self._plan_linear_adds(pieces)
             self._adds = adds
         return self._adds
+
+    def _plan_linear_adds(self, pieces):
+        """The adds of :meth:`_linear_adds` for the layout of ``pieces`` (not kept)."""
+        N, adds, i = self.N, [], 0
+        spans = {name: span for name, span in zip(self._OPERATORS, self._strip_slices(pieces))}
+        blocks, sources = pieces["blocks"], pieces["sources"]
+        while i < len(blocks):
+            name = blocks[i][0]
+            j = i
+            while j < len(blocks) and blocks[j][0] == name:
+                j += 1
+            a, b, shape = spans[name]
+            grid = (shape[0] // N, N, shape[1] // N, N)
+            for factor in dict.fromkeys(f for _, f in sources[i:j]):
+                run = [n for n in range(i, j) if sources[n][1] == factor]
+                adds.extend(self._block_grid_adds((a, b), grid, [blocks[n] for n in run],
+                                                  [sources[n][0] for n in run], factor))
+            i = j
+        return adds
 
     def _block_grid_adds(self, span, grid, blocks, columns, factor):
         """The adds of :meth:`_linear_adds` for one operator's ``blocks``
