@@ -431,3 +431,50 @@ def test_single_precision_products_conjugate_after_the_cast(bench_grid):
     prev = np.conjugate(vec[:-1]).astype(np.complex64)
     expected = np.matmul(prev.transpose(0, 2, 1), vec[1:].astype(np.complex64))
     assert prod.tobytes() == expected.tobytes()
+
+
+def _vectorised_screen(prev_lam, lam, prod32):
+    """The screen's former vectorised form (a dozen NumPy passes), the
+    reference of the compiled pass (:mod:`twbgen.tracking_screen`)."""
+    n = prod32.shape[1]
+    squares = np.ascontiguousarray(prod32).view(np.float32)
+    squares = np.multiply(squares, squares)
+    mac = np.add(squares[..., 0::2], squares[..., 1::2])
+    best = np.argmax(mac, axis=2)
+    steps = np.arange(best.shape[0])[:, None]
+    lam_best = lam[steps, best]
+    dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
+    cost_best = np.sqrt(dr * dr + di * di) * fl._distance_weight(prev_lam)[:, None]
+    rows = best.size
+    cost_best += 1.0 - mac.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)
+    cost_best += fl.SCREEN_MARGIN_PER_STATE * n + fl.TIE_MARGIN
+    near = mac >= (1.0 - cost_best)[:, :, None].astype(np.float32)
+    ok = near.sum(axis=(1, 2)) == near.shape[1]
+    ordered = np.sort(best, axis=1)
+    ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
+    best[~ok] = -1
+    return best
+
+
+def test_compiled_screen_is_the_vectorised_one(bench_grid):
+    """The compiled screen decides exactly as its former vectorised form, on
+    the bench grids and with a second column's product brought to the
+    best one's within and beyond the margin (ties included)."""
+    index, sweep, values, _ = bench_grid
+    lam, vec, prev_lam, prod = _grid_steps(sweep, values[:40])
+    screen = fl._step_products(lam[0], vec[0], lam[1:], vec[1:], dtype=np.complex64)[1]
+    assert np.array_equal(fl._screened_assignments(prev_lam, lam[1:], screen),
+                          _vectorised_screen(prev_lam, lam[1:], screen))
+    rng = np.random.default_rng(5)
+    margin = fl.SCREEN_MARGIN_PER_STATE * prod.shape[1]
+    decided = set()
+    for _ in range(60):
+        p = screen.copy()
+        j, r = rng.integers(p.shape[0]), rng.integers(p.shape[1])
+        best = int(np.argmax(np.abs(p[j, r])))
+        other = int(rng.integers(p.shape[2]))
+        p[j, r, other] = p[j, r, best] * np.float32(1.0 - rng.choice([0.0, 0.5, 1.0, 2.0, 10.0]) * margin)
+        got = fl._screened_assignments(prev_lam, lam[1:], p)
+        assert np.array_equal(got, _vectorised_screen(prev_lam, lam[1:], p))
+        decided.add(bool(got[j, 0] >= 0))
+    assert decided == {True, False} or index == 1      # both outcomes met (Table 4-12: none decided)
