@@ -40,7 +40,6 @@ from twbgen.case import VARY_KEYS
 from twbgen.errors import CaseError, NumericalError
 from twbgen.modal import energy_fractions, label_modes
 from twbgen.structure import structural_model
-from twbgen.tracking_screen import screened_columns
 
 # Eigenvalues with |Im| below this fraction of the first structural frequency
 # count as real (divergence, lag states).
@@ -298,9 +297,26 @@ def _screened_assignments(prev_lam, lam, prod32):
     itself).  ``tests/test_flutter_permutations.py`` checks the screen
     against the double costs."""
     n = prod32.shape[1]
-    # one compiled pass (:mod:`twbgen.tracking_screen`)
-    return screened_columns(prod32, prev_lam, lam, _distance_weight(prev_lam),
-                            SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN)
+    # |prod|^2 = Re^2 + Im^2 (the bound is 1 - |prod|^2), the squares in one
+    # contiguous product of the interleaved (Re, Im) pairs instead of two on
+    # strided views
+    squares = np.ascontiguousarray(prod32).view(np.float32)
+    squares = np.multiply(squares, squares)
+    mac = np.add(squares[..., 0::2], squares[..., 1::2])
+    best = np.argmax(mac, axis=2)                                 # [step, row]: the least bound
+    steps = np.arange(best.shape[0])[:, None]
+    lam_best = lam[steps, best]
+    dr, di = prev_lam.real - lam_best.real, prev_lam.imag - lam_best.imag
+    cost_best = np.sqrt(dr * dr + di * di) * _distance_weight(prev_lam)[:, None]
+    rows = best.size
+    cost_best += 1.0 - mac.reshape(rows, n)[np.arange(rows), best.reshape(rows)].reshape(best.shape)  # bound at best
+    cost_best += SCREEN_MARGIN_PER_STATE * n + TIE_MARGIN
+    near = mac >= (1.0 - cost_best)[:, :, None].astype(np.float32)     # bound <= cost_best
+    ok = near.sum(axis=(1, 2)) == near.shape[1]     # each row: its best alone
+    ordered = np.sort(best, axis=1)
+    ok &= (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
+    best[~ok] = -1
+    return best
 
 
 def _distance_weight(prev_lam):
