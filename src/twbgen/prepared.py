@@ -42,7 +42,6 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg.lapack import dgesv as _dgesv
 
-from twbgen import small_eigh
 from twbgen.aero import lift_slope as lift_slope_mod
 from twbgen.aero import operators as aero_ops
 from twbgen.aeroelastic import ROUTES, AeroelasticSystem, is_rotating, offsets_at, structural_modes
@@ -193,6 +192,9 @@ class _FieldBlocks:
         k, cols = stacks[0].shape[0], self.columns
         W = np.empty((k, cols[-1]))
         V = np.zeros((k, cols[-1], self.n))                  # the candidates' vectors as rows
+        # imported here: Numba (~0.4 s to import) is loaded only where a
+        # rotating blade is solved, not by every command that imports this module
+        from twbgen import small_eigh
         for (ids, _, _, _), C in zip(self.batches, stacks):
             w2, Y = small_eigh.eigh(C)
             for j, i in enumerate(ids):
