@@ -26,7 +26,8 @@ interleaved), 3 elsewhere; never asserted wall-clock times.
   speed (7 steps, 100 s each);
 * cold start: the ``make demo`` command in a fresh process on an empty Numba
   cache against the same command with the cache filled (CPU time of the
-  child process, best of 3).
+  child process, best of 3); the same for the NREL 5-MW rotor-speed
+  command, whose first run compiles ``twbgen.small_eigh``.
 
 Usage: ``python bench/runtime.py [--no-cold] [--json]``.
 """
@@ -50,6 +51,9 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 DEMO = ["flutter", "table_4_3_cas_m75", "--vary", "speed", "--range", "20", "150", "--points", "53"]
+# a rotating blade's first command compiles what only rotating blades use
+# (twbgen.small_eigh), once per Numba cache
+ROTATING = ["flutter", "nrel5mw_flutter", "--vary", "omega", "--range", "1.5", "3.5", "--points", "41"]
 
 
 def best_of(fn, repeat=3, clock=time.process_time):
@@ -234,10 +238,10 @@ def _child_cpu(run):
     return (after.children_user - before.children_user) + (after.children_system - before.children_system)
 
 
-def bench_cold_start(repeat=3):
-    """``twbgen <demo>`` in a fresh process: empty Numba cache vs filled."""
+def bench_cold_start(repeat=3, args=DEMO):
+    """``twbgen <args>`` (the demo) in a fresh process: empty Numba cache vs filled."""
     exe = pathlib.Path(sys.executable).with_name("twbgen")
-    cmd = [str(exe)] + DEMO if exe.exists() else [sys.executable, "-m", "twbgen"] + DEMO
+    cmd = [str(exe)] + args if exe.exists() else [sys.executable, "-m", "twbgen"] + args
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="twbgen-cold-"))
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp / "cache"))
 
@@ -264,6 +268,7 @@ def main(argv=None):
                "bifurcations": [bench_bifurcation(*b) for b in BIFURCATIONS]}
     if not opts.no_cold:
         results["cold_start"] = bench_cold_start()
+        results["cold_start_rotating"] = bench_cold_start(args=ROTATING)
     if opts.json:
         print(json.dumps(results))
         return 0
@@ -288,6 +293,9 @@ def main(argv=None):
         c = results["cold_start"]
         print(f"cold start (`make demo` command, CPU time, empty Numba cache): {c['cold_s']:.1f} s; warm cache "
               f"{c['warm_s']:.2f} s; ratio {c['ratio']:.1f}")
+        c = results["cold_start_rotating"]
+        print(f"    the NREL 5-MW rotor-speed command (its first use of twbgen.small_eigh): {c['cold_s']:.1f} s; "
+              f"warm cache {c['warm_s']:.2f} s; ratio {c['ratio']:.1f}")
     return 0
 
 
