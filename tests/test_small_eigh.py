@@ -91,3 +91,22 @@ def test_wide_but_safe_scales():
         C = scale * (X + np.swapaxes(X, -1, -2))
         w, V = small_eigh.eigh(C)
         _check(C, w, V)
+
+
+def test_fixed_wing_flutter_does_not_load_numba():
+    """Numba (~0.4 s to import, and its compile on an empty cache) is loaded
+    only where a rotating blade's modal blocks are solved: the demo's
+    fixed-wing sweep (``make demo``, the cold-start measure) runs without it."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    code = ("import sys, twbgen\n"
+            "from twbgen.case import example_path\n"
+            "twbgen.flutter(twbgen.load_case(example_path('table_4_3_cas_m75')), vary='speed', "
+            "range=(20.0, 150.0), points=9)\n"
+            "assert 'numba' not in sys.modules, 'numba loaded'\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join([str(root / "src"), str(root)])})
+    assert out.returncode == 0, out.stderr
