@@ -4,17 +4,15 @@ A rotor-speed sweep solves the modal problem of the blade at every grid point:
 for the NREL 5-MW blade 82 symmetric 12 x 12 blocks per 41-point sweep
 (:class:`twbgen.prepared._FieldBlocks`).  At that size LAPACK's ``dsyevd``
 (``numpy.linalg.eigh``) spends most of its time outside arithmetic (argument
-checks, ``lsame``/``dlamch`` queries, one routine call per plane rotation):
-about 11 us a block, a tenth of the whole sweep's work besides its
-eigen-solves.  This module does the same decomposition with the classical
-algorithms in one Numba loop over the stack:
+checks, workspace queries, several routine calls per plane rotation): about
+11 us a block, against 3.8 us here, where the same decomposition is done
+with the classical algorithms in one Numba loop over the stack:
 
 * Householder reduction to tridiagonal form, the transformations accumulated
-  (``tred2``: Bowdler, Martin, Reinsch and Wilkinson, Handbook for Automatic
-  Computation II/2, as in EISPACK and JAMA);
-* the implicit QL algorithm with Wilkinson shifts on the tridiagonal matrix,
-  the rotations applied to the accumulated transformation (``tql2``: Bowdler,
-  Martin, Reinsch and Wilkinson, II/3);
+  (the Algol procedure ``tred2`` of Wilkinson and Reinsch's Handbook for
+  Automatic Computation, vol. II, 1971, as EISPACK and JAMA have it);
+* the implicit QL algorithm with shifts on the tridiagonal matrix, the
+  rotations applied to the accumulated transformation (``tql2``, ibid.);
 * the eigenpairs sorted ascending, as ``eigh`` returns them.
 
 Both steps are backward stable, as LAPACK's are, so the eigenvalues agree
