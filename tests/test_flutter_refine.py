@@ -87,8 +87,7 @@ def test_full_solve_where_the_spectrum_does_not_decide(name, vary, rng, points, 
     """Where the eigenvalues alone do not decide the choice (here made so: any
     other eigenvalue counts as too near), one full eigen-decomposition at
     the point accepted decides it, as before: the same result."""
-    spectra = []
-    result, _, _ = _run(name, vary, rng, points, overrides, monkeypatch, spectra=spectra)
+    result, _, _ = _run(name, vary, rng, points, overrides, monkeypatch)
     monkeypatch.setattr(fl, "PAIR_SEPARATION", np.inf)
     full, _, extra = _run(name, vary, rng, points, overrides, monkeypatch)
     assert extra == [full.critical] == [result.critical]

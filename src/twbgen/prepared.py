@@ -152,7 +152,7 @@ class _FieldBlocks:
     groups' blocks, the eigenvectors zero outside their group's rows.  The
     blocks of groups of one size are solved by one stacked symmetric
     eigen-solve over points and groups (:func:`twbgen.small_eigh.eigh`:
-    compiled tridiagonal QL, about 1.6x faster than LAPACK's ``dsyevd`` on
+    compiled tridiagonal QL, a third of the time of LAPACK's ``dsyevd`` on
     the 12 x 12 blocks of the NREL blade, which spends most of its time in
     call overhead at that size), and the lowest ``m`` eigenpairs of all groups are
     merged: each group's lowest ``min(m, size)`` are the candidates, put in

@@ -20,10 +20,11 @@ with ``eigh``'s to a few ulp of the matrix norm (on the NREL blade, 18 to
 5e6, the lowest to ~1e-11 relative) and the eigenvectors of simple
 eigenvalues to round-off up to sign; within a repeated eigenvalue either
 returns some orthonormal basis of its eigenspace.  Only the lower triangle
-is read (as ``eigh`` reads it).  For matrices larger than ``MAX_ORDER`` the
-unblocked loops lose to LAPACK, and the QL's plane rotations take
-``sqrt(a^2 + b^2)`` (not ``hypot``, a quarter of the time), safe for entries
-between 1e-100 and 1e100; :func:`eigh` passes other stacks to ``numpy``.
+is read (as ``eigh`` reads it).  Matrices larger than ``MAX_ORDER`` go to
+LAPACK, whose blocked reduction catches up as the order grows; so do stacks
+with entries beyond 1e100 or below 1e-100, because the QL's plane rotations
+take ``sqrt(a^2 + b^2)`` (not ``hypot``, a quarter of the time), which
+could overflow or underflow there.
 """
 from __future__ import annotations
 
@@ -32,7 +33,10 @@ import math
 import numba
 import numpy as np
 
-#: Above this order ``numpy.linalg.eigh`` (blocked LAPACK) is faster.
+#: Largest order solved here (on random stacks the compiled loop takes 0.47x
+#: LAPACK's time at order 6-12, 0.56x at 32 and 0.78x at 64, its unblocked
+#: O(n^3) loops losing ground to LAPACK's blocked reduction as n grows);
+#: above it ``numpy.linalg.eigh``.
 MAX_ORDER = 32
 #: QL iterations allowed per eigenvalue (EISPACK's limit); more means the
 #: input was not finite.
