@@ -667,11 +667,18 @@ class _Bracket:
         if value not in self.solved:
             self.solved[value] = self.sweep.eigenpairs(value)
         l2, v2 = self.solved[value]
-        guess = self.guess(value)
-        cost = (1.0 - _mac(self.ref_vec[:, None], v2)[0]) + np.abs(l2 - guess) / max(abs(guess), self.omega_ref)
+        cost = (1.0 - _mac(self.ref_vec[:, None], v2)[0]) + self.distance_terms(value, l2)
         j = int(np.argmin(cost))
         self.chosen[value] = l2[j].real, l2[j], v2[:, j]
         return self.chosen[value]
+
+    def distance_terms(self, value, eigenvalues):
+        """The distance term of :meth:`growth_at`'s cost for each of
+        ``eigenvalues`` at ``value``: ``|lambda - guess| / max(|guess|,
+        omega_ref)``, ``guess`` the interpolated eigenvalue (the other term,
+        ``1 - MAC`` with the branch's vector, is not negative)."""
+        guess = self.guess(value)
+        return np.abs(eigenvalues - guess) / max(abs(guess), self.omega_ref)
 
     def start_vector(self, t):
         """The branch's eigenvector interpolated between the ends, the upper
@@ -883,8 +890,7 @@ def _choice_from_spectrum(bracket, A, value, lam, x):
     gap[j] = np.inf
     if abs(spectrum[j] - lam) > PAIR_MATCH * scale or gap.min() <= PAIR_SEPARATION * scale:
         return None
-    guess = bracket.guess(value)
-    distance = np.abs(spectrum - guess) / max(abs(guess), bracket.omega_ref)
+    distance = bracket.distance_terms(value, spectrum)
     own = (1.0 - _mac(bracket.ref_vec[:, None], x[:, None])[0, 0]) + distance[j]
     distance[j] = np.inf
     if not distance.min() > own + CHOICE_MARGIN:
