@@ -4,7 +4,9 @@ interleaved), 3 elsewhere; never asserted wall-clock times.
 
 * flutter sweeps (``twbgen.flutter``, the whole call: model preparation,
   grid, tracking and refinement) against the bare eigen-solves
-  (``numpy.linalg.eig``, one call per matrix) of the same state matrices:
+  (``numpy.linalg.eig``, one call per matrix) of the same state matrices
+  (and, besides, against LAPACK's ``dgeev`` called per matrix through SciPy,
+  the routine the sweep calls, without numpy's handling around each call):
   the grid's (``grid``, the issue's definition) and every matrix the sweep
   solves, refinement steps included (``all``); every solve of the sweep goes
   through ``_Sweep.solve`` (stacked) or, eigenvalues only (the refinement's
@@ -136,16 +138,21 @@ def bench_sweep(name, case, vary, rng, points, fl, repeat=9, scale=4):
     # of a shared machine
     rounds = []
     modal = _modal_matrices(fl, case, vary, rng, points)
+    from scipy.linalg.lapack import dgeev
+    work = fl._geev_work(grid[0].shape[0], True)
     bare = [lambda: fl.flutter(case, vary, rng, points),
             lambda: [np.linalg.eig(A) for A in grid],
-            lambda: ([np.linalg.eig(A) for A in solved], [np.linalg.eigvals(A) for A in spectra])]
+            lambda: ([np.linalg.eig(A) for A in solved], [np.linalg.eigvals(A) for A in spectra]),
+            # the routine itself, as the sweep calls it (twbgen.flutter._geev)
+            lambda: [dgeev(A, compute_vl=0, lwork=work) for A in grid]]
     if modal is not None:
         bare.append(lambda: [np.linalg.eigh(C) for C in modal])
-    sweep, bare_grid, bare_all, *bare_modal = interleaved_best_of(bare, repeat, rounds=rounds)
+    sweep, bare_grid, bare_all, bare_geev, *bare_modal = interleaved_best_of(bare, repeat, rounds=rounds)
     paired = sorted(r[0] / r[1] for r in rounds)
     out = {"case": name, "points": points, "solves": len(solved), "spectra": len(spectra), "states": grid[0].shape[0],
            "sweep_s": sweep, "bare_grid_s": bare_grid, "bare_all_s": bare_all,
            "ratio_grid": sweep / bare_grid, "ratio_all": sweep / bare_all,
+           "bare_geev_s": bare_geev, "ratio_geev": sweep / bare_geev,
            "ratio_grid_paired_median": paired[len(paired) // 2] if len(paired) % 2
            else 0.5 * (paired[len(paired) // 2 - 1] + paired[len(paired) // 2]),
            "critical": result.critical, "instability": result.instability}
@@ -278,6 +285,9 @@ def main(argv=None):
               f"{r['bare_all_s'] * 1e3:.1f} ms (all); ratio {r['ratio_grid']:.2f} (grid), "
               f"{r['ratio_all']:.2f} (all) (target <= 1.5); median of the rounds' ratios "
               f"{r['ratio_grid_paired_median']:.2f} (grid); {r['instability']} at {r['critical']:.6g}")
+        print(f"    against LAPACK's geev called directly on the grid's matrices (the sweep's own solver, "
+              f"without numpy.linalg.eig's handling around each call: {r['bare_geev_s'] * 1e3:.1f} ms): "
+              f"ratio {r['ratio_geev']:.2f}")
         if "bare_modal_s" in r:
             print(f"    with the modal basis's eigen-solves ({r['bare_modal_s'] * 1e3:.1f} ms, LAPACK's eigh of the "
                   f"structure at every point) counted as bare solves too: ratio {r['ratio_grid_with_modal']:.2f}")

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import zgesv as _zgesv
+from scipy.linalg.lapack import dgeev as _dgeev, dgeev_lwork as _dgeev_lwork, zgesv as _zgesv
 from scipy.optimize import brentq, linear_sum_assignment
 
 from twbgen import progress as _progress
@@ -136,8 +136,8 @@ def check_vary(case, vary, lo, hi):
     check_indicial_mach(case, vary, hi, lo)
 
 
-# Grid points whose eigen-decompositions are computed in one stacked LAPACK
-# call (``numpy.linalg.eig`` on an array of matrices): at most this many
+# Grid points whose eigen-decompositions are computed together
+# (:func:`_geev` on an array of matrices): at most this many
 # matrix entries per chunk, so that the eigenvectors of a chunk stay in cache.
 CHUNK_ENTRIES = 250_000
 # Batched tracking decides a step only where each row's cheapest column beats
@@ -169,36 +169,21 @@ class _Sweep:
 
     def solve(self, A, values):
         """Eigenvalues ``[point, k]`` and unit eigenvectors ``[point, :, k]``
-        of the state matrices ``A[point]`` (one stacked LAPACK call; the
-        same routine, ``geev``, as one call per matrix)."""
-        try:
-            lam, vec = np.linalg.eig(A)
-        except np.linalg.LinAlgError as exc:
-            for value, a in zip(values, A):        # name the point that fails
-                try:
-                    np.linalg.eig(a)
-                except np.linalg.LinAlgError as exc1:
-                    raise NumericalError(f"eigen-solver failed at {self.vary} = {value:g}: {exc1}") from exc1
-            raise NumericalError(f"eigen-solver failed: {exc}") from exc
-        finite = np.isfinite(lam).all(axis=1)
-        if not finite.all():
-            raise NumericalError(f"non-finite eigenvalues at {self.vary} = {values[int(np.argmin(finite))]:g}")
-        if lam.dtype.kind != "c":      # every eigenvalue real at every point
-            lam, vec = lam.astype(complex), vec.astype(complex)
-        # LAPACK's vectors have unit norm to a few ulp (dgeev normalises
-        # each; numpy's complex pairs are its columns): not normalised again
+        of the state matrices ``A[point]`` (:func:`_geev`: LAPACK's ``geev``,
+        the routine and the numbers of ``numpy.linalg.eig``)."""
+        lam, vec, failed = _geev(A, vectors=True)
+        if failed is not None:
+            point, reason = failed
+            raise NumericalError(f"eigen-solver failed at {self.vary} = {values[point]:g}: {reason}")
         return lam, vec
 
     def spectrum(self, A, value):
         """The eigenvalues of one state matrix ``A`` (at ``vary = value``)
-        without its eigenvectors (LAPACK's ``geev`` without vectors: about
-        two thirds of the time); ``None`` where the solver fails or they are
-        not finite (the caller then takes :meth:`solve`, which says so)."""
-        try:
-            lam = np.linalg.eigvals(A)
-        except np.linalg.LinAlgError:
-            return None
-        return lam if np.isfinite(lam).all() else None
+        without its eigenvectors (``geev`` without vectors: about two thirds
+        of the time); ``None`` where the solver fails or they are not finite
+        (the caller then takes :meth:`solve`, which says so)."""
+        lam, _, failed = _geev(A[None], vectors=False)
+        return None if failed is not None else lam[0]
 
     def matrices(self, values):
         """State matrices ``[point, :, :]`` at ``vary = values``."""
@@ -219,6 +204,77 @@ class _Sweep:
         matrix of :meth:`matrices`, without the system around it)."""
         lam, vec = self.solve(self.matrices([value]), [value])
         return lam[0], vec[0]
+
+
+# ``geev``'s optimal workspace per (order, vectors), from its workspace query
+# (as ``numpy.linalg.eig`` sizes it: the same blocking, the same numbers)
+_GEEV_WORK = {}
+
+
+def _geev_work(n, vectors):
+    work = _GEEV_WORK.get((n, vectors))
+    if work is None:
+        query, info = _dgeev_lwork(n, compute_vl=0, compute_vr=int(vectors))
+        work = _GEEV_WORK[n, vectors] = max(int(query), 4 * n, 1) if info == 0 else max(4 * n, 1)
+    return work
+
+
+def _geev(A, vectors=True):
+    """``(lam[point, k], vec[point, :, k], failed)``: the eigenvalues and,
+    with ``vectors``, the unit right eigenvectors of each real matrix
+    ``A[point]``, by LAPACK's ``dgeev`` called once per matrix through
+    SciPy, with the workspace ``numpy.linalg.eig`` queries: the routine of
+    ``numpy.linalg.eig`` and ``eigvals``, and their numbers (to the bit
+    here; SciPy and numpy each bring their own OpenBLAS build, so to
+    round-off where those differ), without numpy's handling around each
+    call (about 0.5 ms of a 41-point NREL 5-MW grid's 11 ms).  LAPACK returns a complex pair as two real
+    columns, ``Re`` and ``Im`` of the member with ``Im > 0``; they are
+    combined here as numpy does.  Always complex (``vec`` ``None`` without
+    vectors).  ``failed``: ``(point, reason)`` of the first matrix that has
+    NaN or inf entries, on which ``geev`` did not converge or whose
+    eigenvalues are not finite (``lam`` and ``vec`` are then ``None``),
+    else ``None``."""
+    k, n = A.shape[0], A.shape[1]
+    work = _geev_work(n, vectors)
+    # one copy of the stack, each matrix in Fortran order, which geev then
+    # overwrites in place (instead of a copy inside every call)
+    columns = np.ascontiguousarray(A.transpose(0, 2, 1)).transpose(0, 2, 1)
+    wr, wi = np.empty((k, n)), np.empty((k, n))
+    vr = np.empty((k, n, n)) if vectors else None
+    for p in builtins.range(k):
+        re, im, _, v, info = _dgeev(columns[p], compute_vl=0, compute_vr=int(vectors), lwork=work, overwrite_a=1)
+        if info != 0:
+            return None, None, (p, _geev_failure(A[p], info))
+        wr[p], wi[p] = re, im
+        if vectors:
+            vr[p] = v
+    lam = np.empty((k, n), dtype=complex)
+    lam.real, lam.imag = wr, wi
+    finite = np.isfinite(lam).all(axis=1)
+    if not finite.all():
+        p = int(np.argmin(finite))
+        return None, None, (p, _geev_failure(A[p], 0))
+    if not vectors:
+        return lam, None, None
+    vec = vr.astype(complex)
+    point, col = np.nonzero(wi > 0.0)           # the first member of each pair
+    real, imag = vr[point, :, col], vr[point, :, col + 1]
+    vec[point, :, col] = real + 1j * imag
+    vec[point, :, col + 1] = real - 1j * imag
+    # LAPACK's vectors have unit norm to a few ulp (dgeev normalises each;
+    # a pair's are its columns): not normalised again
+    return lam, vec, None
+
+
+def _geev_failure(a, info):
+    """Why :func:`_geev` failed on the matrix ``a`` (``info``: geev's)."""
+    if not np.isfinite(a).all():
+        return "the state matrix contains NaN or inf"
+    if info > 0:
+        return f"the QR algorithm did not converge (LAPACK geev info = {info})"
+    if info < 0:
+        return f"LAPACK geev rejected argument {-info}"
+    return "non-finite eigenvalues"
 
 
 class _Coordinates(NamedTuple):
