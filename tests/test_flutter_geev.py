@@ -98,3 +98,10 @@ def test_workspace_is_numpys_query():
         assert fl._geev_work(n, True) == max(int(dgeev_lwork(n, compute_vl=0)[0]), 4 * n)
         assert fl._geev_work(n, False) == max(int(dgeev_lwork(n, compute_vl=0, compute_vr=0)[0]), 4 * n)
     assert (40, True) in fl._GEEV_WORK
+
+
+def test_complex_matrices_are_refused():
+    """``dgeev`` would cast a complex matrix to real, dropping its imaginary
+    part with only a warning: refused instead."""
+    with pytest.raises(TypeError, match="real matrices only"):
+        fl._geev(np.eye(3, dtype=complex)[None])

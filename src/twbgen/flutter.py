@@ -234,6 +234,8 @@ def _geev(A, vectors=True):
     NaN or inf entries, on which ``geev`` did not converge or whose
     eigenvalues are not finite (``lam`` and ``vec`` are then ``None``),
     else ``None``."""
+    if A.dtype.kind != "f":      # dgeev would drop an imaginary part without an error
+        raise TypeError(f"_geev: real matrices only, got {A.dtype}")
     k, n = A.shape[0], A.shape[1]
     work = _geev_work(n, vectors)
     # one copy of the stack, each matrix in Fortran order, which geev then
