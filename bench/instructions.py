@@ -6,10 +6,13 @@ minutes (the counts are the same on every run).
 For each sweep of ``bench/runtime.py`` a child process builds the case, warms
 up, and counts with callgrind's instrumentation switched on only around
 ``K`` whole ``twbgen.flutter`` calls, around ``K`` loops of bare
-``numpy.linalg.eig`` on the grid's matrices, and around nothing (the
+``numpy.linalg.eig`` on the grid's matrices, around ``K`` loops of LAPACK's
+``dgeev`` called directly on them (the sweep's own solver since the fifth
+session of 2026-12-21, ``twbgen.flutter._geev``) and around nothing (the
 switching itself); per sweep: the sweep's instructions, the bare solves',
-their ratio, and the difference (the sweep's work besides the eigen-solves,
-for the grid's solves).
+their ratio, and the differences (the sweep's work besides the eigen-solves,
+for the grid's solves; against ``dgeev`` the one comparable with the counts
+of earlier versions, which called ``numpy.linalg.eig``).
 
 An instruction ratio is not the time ratio: LAPACK's eigen-solver retires
 several instructions per cycle, NumPy's small calls and the interpreter
@@ -53,8 +56,11 @@ if example == "-":
 else:
     case = twbgen.load_case(example_path(example))
 grid = fl._Sweep(case, vary, "modal", None).matrices(np.linspace(lo, hi, points))
+from scipy.linalg.lapack import dgeev
+lwork = fl._geev_work(grid.shape[1], True)
 work = {"sweep": lambda: fl.flutter(case, vary, (lo, hi), points),
         "bare": lambda: [np.linalg.eig(a) for a in grid],
+        "geev": lambda: [dgeev(a, compute_vl=0, lwork=lwork) for a in grid],
         "none": lambda: None}[what]
 for _ in range(2):
     work()
@@ -83,8 +89,10 @@ def bench(key):
     none = count(example, vary, rng, points, "none")
     sweep = (count(example, vary, rng, points, "sweep") - none) / REPEAT
     bare = (count(example, vary, rng, points, "bare") - none) / REPEAT
+    geev = (count(example, vary, rng, points, "geev") - none) / REPEAT
     return {"case": key, "points": points, "sweep_instructions": sweep, "bare_instructions": bare,
-            "ratio": sweep / bare, "besides_eigen_solves": sweep - bare}
+            "ratio": sweep / bare, "besides_eigen_solves": sweep - bare,
+            "geev_instructions": geev, "besides_geev": sweep - geev}
 
 
 def main(argv=None):
@@ -98,7 +106,9 @@ def main(argv=None):
         results.append(r)
         print(f"{key} ({r['points']} points): sweep {r['sweep_instructions'] / 1e6:.2f} M instructions, "
               f"bare eigen-solves {r['bare_instructions'] / 1e6:.2f} M, ratio {r['ratio']:.3f}, "
-              f"besides the eigen-solves {r['besides_eigen_solves'] / 1e6:.2f} M", flush=True)
+              f"besides the eigen-solves {r['besides_eigen_solves'] / 1e6:.2f} M; LAPACK's dgeev called "
+              f"directly (the sweep's solver) {r['geev_instructions'] / 1e6:.2f} M, the sweep besides it "
+              f"{r['besides_geev'] / 1e6:.2f} M", flush=True)
     if os.environ.get("TWBGEN_BENCH_JSON"):
         pathlib.Path(os.environ["TWBGEN_BENCH_JSON"]).write_text(json.dumps(results, indent=2))
     return 0
