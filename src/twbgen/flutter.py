@@ -227,13 +227,14 @@ def _geev(A, vectors=True):
     ``numpy.linalg.eig`` and ``eigvals``, and their numbers (to the bit
     here; SciPy and numpy each bring their own OpenBLAS build, so to
     round-off where those differ), without numpy's handling around each
-    call (about 0.5 ms of a 41-point NREL 5-MW grid's 11 ms).  LAPACK returns a complex pair as two real
-    columns, ``Re`` and ``Im`` of the member with ``Im > 0``; they are
-    combined here as numpy does.  Always complex (``vec`` ``None`` without
-    vectors).  ``failed``: ``(point, reason)`` of the first matrix that has
-    NaN or inf entries, on which ``geev`` did not converge or whose
-    eigenvalues are not finite (``lam`` and ``vec`` are then ``None``),
-    else ``None``."""
+    call (about 0.6 ms of the 41-point NREL 5-MW grid's 11 ms; nothing on
+    the Table 4-3 grid's 28-state matrices, where numpy's stacked call
+    was as fast).  LAPACK returns a complex pair as two real columns,
+    ``Re`` and ``Im`` of the member with ``Im > 0``; they are combined here
+    as numpy does.  Always complex (``vec`` ``None`` without vectors).
+    ``failed``: ``(point, reason)`` of the first matrix that has NaN or inf
+    entries, on which ``geev`` did not converge or whose eigenvalues are
+    not finite (``lam`` and ``vec`` are then ``None``), else ``None``."""
     if A.dtype.kind != "f":      # dgeev would drop an imaginary part without an error
         raise TypeError(f"_geev: real matrices only, got {A.dtype}")
     k, n = A.shape[0], A.shape[1]
