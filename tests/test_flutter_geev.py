@@ -91,13 +91,16 @@ def test_no_convergence_names_its_point_and_lapacks_info(monkeypatch):
 
 
 def test_workspace_is_numpys_query():
-    """The optimal workspace of geev's query, as numpy sizes it (the blocking,
-    and so the numbers, of ``numpy.linalg.eig``), kept per order."""
+    """The optimal workspace of geev's query itself, as numpy sizes it (the
+    blocking, and so the numbers, of ``numpy.linalg.eig``; above LAPACK's
+    minimum, 4n with vectors), kept per order and kind."""
     from scipy.linalg.lapack import dgeev_lwork
+    fl._GEEV_WORK.clear()
     for n in (6, 40, 140):
-        assert fl._geev_work(n, True) == max(int(dgeev_lwork(n, compute_vl=0)[0]), 4 * n)
-        assert fl._geev_work(n, False) == max(int(dgeev_lwork(n, compute_vl=0, compute_vr=0)[0]), 4 * n)
-    assert (40, True) in fl._GEEV_WORK
+        query = int(dgeev_lwork(n, compute_vl=0)[0])
+        assert query > 4 * n and fl._geev_work(n, True) == query
+        assert fl._geev_work(n, False) == int(dgeev_lwork(n, compute_vl=0, compute_vr=0)[0])
+    assert set(fl._GEEV_WORK) == {(n, v) for n in (6, 40, 140) for v in (True, False)}
 
 
 def test_complex_matrices_are_refused():
